@@ -1,0 +1,35 @@
+// rovio: the Rovio Workbench command line.
+
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "apps/synth_command.h"
+#include "core/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Rovio Workbench: calibration and evaluation for camera-only robot mapping.", "rovio"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "rovio 0.1.0");
+  rovio::RegisterSynthCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // One line, exit 2: bad usage.
+    std::cerr << "rovio: " << e.what() << " (see rovio --help)\n";
+    return 2;
+  } catch (const rovio::InputError& e) {
+    std::cerr << "rovio: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "rovio: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
