@@ -38,17 +38,43 @@ Eigen::Vector2d CameraModel::Undistort(const Eigen::Vector2d& pixel) const {
 std::vector<cv::Point2d> CameraModel::UndistortMany(const std::vector<cv::Point2d>& pixels) const {
   std::vector<cv::Point2d> normalized(pixels.size());
   if (pixels.empty()) return normalized;
-  if (!has_distortion()) {
-    for (size_t i = 0; i < pixels.size(); ++i) {
-      normalized[i] = {(pixels[i].x - k_.cx) / k_.fx, (pixels[i].y - k_.cy) / k_.fy};
+  const auto& d = k_.distortion;  // k1 k2 p1 p2 k3
+  std::vector<size_t> unconverged;
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    const Eigen::Vector2d target((pixels[i].x - k_.cx) / k_.fx, (pixels[i].y - k_.cy) / k_.fy);
+    if (!has_distortion()) {
+      normalized[i] = {target.x(), target.y()};
+      continue;
     }
-    return normalized;
+    // Newton's method on Distort(p) = target with the model's analytic Jacobian:
+    // quadratic convergence, where OpenCV's fixed-point iteration needs many
+    // more steps (and leaves ~0.1 px at a Rovio lens's corners with its default 5).
+    Eigen::Vector2d p = target;
+    bool converged = false;
+    for (int iteration = 0; iteration < 20 && !converged; ++iteration) {
+      const double x = p.x(), y = p.y(), r2 = x * x + y * y;
+      const double radial = 1.0 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
+      const double dradial = d[0] + r2 * (2.0 * d[1] + 3.0 * r2 * d[4]);  // d radial / d r2
+      Eigen::Matrix2d J;
+      J(0, 0) = radial + 2.0 * x * x * dradial + 2.0 * d[2] * y + 6.0 * d[3] * x;
+      J(0, 1) = 2.0 * x * y * dradial + 2.0 * d[2] * x + 2.0 * d[3] * y;
+      J(1, 0) = 2.0 * x * y * dradial + 2.0 * d[2] * x + 2.0 * d[3] * y;
+      J(1, 1) = radial + 2.0 * y * y * dradial + 6.0 * d[2] * y + 2.0 * d[3] * x;
+      const Eigen::Vector2d residual = Distort(p) - target;
+      p -= J.inverse() * residual;
+      converged = residual.norm() * std::max(k_.fx, k_.fy) < 1e-12;
+    }
+    if (!converged || !p.allFinite()) unconverged.push_back(i);
+    normalized[i] = {p.x(), p.y()};
   }
-  // OpenCV's default of 5 fixed-point iterations leaves ~0.1 px errors at the
-  // corners of a Rovio lens; iterate to convergence instead.
-  cv::undistortPoints(pixels, normalized, CameraMatrix(), DistortionCoeffs(), cv::noArray(),
-                      cv::noArray(),
-                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-14));
+  if (!unconverged.empty()) {
+    // Far outside the lens's well-behaved range: let OpenCV iterate from scratch.
+    std::vector<cv::Point2d> hard, solved;
+    for (size_t i : unconverged) hard.push_back(pixels[i]);
+    cv::undistortPoints(hard, solved, CameraMatrix(), DistortionCoeffs(), cv::noArray(), cv::noArray(),
+                        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
+    for (size_t k = 0; k < unconverged.size(); ++k) normalized[unconverged[k]] = solved[k];
+  }
   return normalized;
 }
 

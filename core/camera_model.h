@@ -40,7 +40,7 @@ class CameraModel {
   Eigen::Vector2d Project(const Eigen::Vector3d& point_camera) const;
   // Pixel -> normalised undistorted coordinates (the ray is (x, y, 1)).
   Eigen::Vector2d Undistort(const Eigen::Vector2d& pixel) const;
-  // Many pixels at once (one cv::undistortPoints call, iterated to 1e-12).
+  // Many pixels at once: Newton iterations to 1e-12 px (OpenCV for any that fail).
   std::vector<cv::Point2d> UndistortMany(const std::vector<cv::Point2d>& pixels) const;
 
   cv::Matx33d CameraMatrix() const;

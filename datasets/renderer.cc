@@ -338,8 +338,10 @@ Renderer::Renderer(Scene scene) : scene_(std::move(scene)) {
   const double margin = 0.5;
   floor_origin_ = scene_.bounds_min - Eigen::Vector2d::Constant(margin);
   const Eigen::Vector2d extent = scene_.bounds_max - scene_.bounds_min + Eigen::Vector2d::Constant(2 * margin);
-  const int cols = std::clamp(static_cast<int>(std::ceil(extent.x() / floor_cell_m_)), 8, 4000);
-  const int rows = std::clamp(static_cast<int>(std::ceil(extent.y() / floor_cell_m_)), 8, 4000);
+  // 1 cm cells resolve a contact shadow; very large worlds get coarser ones.
+  floor_cell_m_ = std::max(0.01, std::max(extent.x(), extent.y()) / 1500.0);
+  const int cols = std::max(8, static_cast<int>(std::ceil(extent.x() / floor_cell_m_)));
+  const int rows = std::max(8, static_cast<int>(std::ceil(extent.y() / floor_cell_m_)));
   cv::Mat1b free_floor(rows, cols, uchar(255));
   cv::Mat1f under(rows, cols, 0.0f);
   const SceneLighting& light = scene_.lighting;

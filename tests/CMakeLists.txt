@@ -5,10 +5,18 @@ function(rovio_add_test name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${name}."
-    PROPERTIES ENVIRONMENT "ROVIO_BINARY_DIR=${PROJECT_BINARY_DIR};ROVIO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    # One value per property: the discovery script splits values at ";", so a list
+    # "A=..;B=.." in ENVIRONMENT would keep only A. Hence the second variable by
+    # ENVIRONMENT_MODIFICATION (CMake >= 3.22).
+    PROPERTIES ENVIRONMENT "ROVIO_BINARY_DIR=${PROJECT_BINARY_DIR}"
+               ENVIRONMENT_MODIFICATION "ROVIO_SOURCE_DIR=set:${PROJECT_SOURCE_DIR}")
 endfunction()
 
 rovio_add_test(json_fields_test json_fields_test.cc rovio::core)
 rovio_add_test(robot_params_test robot_params_test.cc rovio::core)
 rovio_add_test(dataset_test dataset_test.cc rovio::core)
 rovio_add_test(camera_model_test camera_model_test.cc rovio::core)
+rovio_add_test(render_geometry_test render_geometry_test.cc rovio::datasets)
+rovio_add_test(scene_test scene_test.cc rovio::datasets)
+rovio_add_test(cli_test cli_test.cc rovio::core)
+add_dependencies(cli_test rovio)  # runs the real `rovio` binary
