@@ -1,5 +1,7 @@
 #include "apps/synth_command.h"
 
+#include <charconv>
+#include <cstdint>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -47,7 +49,22 @@ void RegisterSynthCommand(CLI::App& app) {
                     "World: built-in name (" + JoinNames(BuiltinWorldNames()) + ") or a scene JSON file")
       ->capture_default_str();
   synth->add_option("--sets", args->sets, "Comma-separated sets to render")->capture_default_str();
-  synth->add_option("--seed", args->options.seed, "Random seed (same seed, same bytes)")->capture_default_str();
+  synth->add_option("--seed", args->options.seed, "Random seed (same seed, same bytes)")
+      ->transform(CLI::Validator(
+          [](std::string& text) {
+            // CLI11 reads the seed with strtoull(base 0): "-1" would wrap to 2^64 - 1,
+            // "010" be octal and an overflow saturate. Accept decimal 0..2^64-1 only.
+            uint64_t value = 0;
+            const char* end = text.data() + text.size();
+            const auto [ptr, error] = std::from_chars(text.data(), end, value);
+            if (text.empty() || text[0] == '-' || error != std::errc() || ptr != end) {
+              return "expected an integer in [0, 18446744073709551615], found \"" + text + "\"";
+            }
+            text = std::to_string(value);  // canonical decimal, so "010" stays ten
+            return std::string();
+          },
+          ""))
+      ->capture_default_str();
   synth->add_option("--jpeg-quality", args->options.jpeg_quality, "JPEG quality of noisy renders")
       ->check(CLI::Range(10, 100))
       ->capture_default_str();

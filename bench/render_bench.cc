@@ -5,6 +5,9 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/imgproc.hpp>
 
+#include <chrono>
+#include <filesystem>
+
 #include "datasets/renderer.h"
 #include "datasets/scene.h"
 #include "datasets/synth.h"
@@ -26,6 +29,19 @@ Fixture& Shared() {
   return fixture;
 }
 
+// Seconds per call of the baseline: OpenCV's 7x7 Gaussian blur of a 640x480 colour image.
+double BaselineSeconds() {
+  cv::Mat image(480, 640, CV_8UC3), out;
+  cv::randu(image, 0, 255);
+  const int calls = 400;
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < calls; ++i) {
+    cv::GaussianBlur(image, out, cv::Size(7, 7), 0);
+    benchmark::DoNotOptimize(out.data);
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / calls;
+}
+
 void BM_RenderFrame(benchmark::State& state) {
   Fixture& f = Shared();
   rovio::RenderOptions options;
@@ -34,10 +50,15 @@ void BM_RenderFrame(benchmark::State& state) {
   const rovio::Pose2D pose{0.3, -0.2, 0.6};
   f.renderer->Render(f.robot, rovio::Head::kDown, pose, {}, options, 1);  // warm the ray cache
   uint64_t seed = 0;
+  double seconds = 0.0;
   for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
     rovio::RenderedFrame frame = f.renderer->Render(f.robot, rovio::Head::kDown, pose, {}, options, ++seed);
     benchmark::DoNotOptimize(frame.image.data);
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
+  // The frame's time in units of the same-run baseline (noisy machines: ratios, not ms).
+  state.counters["x_gaussian7x7"] = seconds / state.iterations() / BaselineSeconds();
   state.SetLabel("supersample " + std::to_string(options.supersample) + (options.column_truth ? " + column truth" : ""));
 }
 BENCHMARK(BM_RenderFrame)->Args({2, 0})->Args({2, 1})->Unit(benchmark::kMillisecond);
@@ -51,6 +72,19 @@ void BM_BaselineGaussian7x7(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BaselineGaussian7x7)->Unit(benchmark::kMillisecond);
+
+// The default world's whole dataset (every set), as `rovio synth` renders it on all cores.
+void BM_SynthDefaultDataset(benchmark::State& state) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "rovio_bench_synth";
+  rovio::SynthOptions options;
+  options.quiet = true;
+  options.force = true;
+  int frames = 0;
+  for (auto _ : state) frames = rovio::Synthesize(dir.string(), options).frames;
+  state.counters["frames"] = frames;
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_SynthDefaultDataset)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace
 

@@ -351,7 +351,8 @@ Renderer::Renderer(Scene scene) : scene_(std::move(scene)) {
       const Eigen::Vector2d q = (p - floor_origin_) / floor_cell_m_;
       polygon.emplace_back(static_cast<int>(std::lround(q.x())), static_cast<int>(std::lround(q.y())));
     }
-    const double bottom = s.kind == ShapeKind::kPanel ? 1.0 : s.z0;
+    if (s.kind == ShapeKind::kPanel) continue;  // thin: casts no floor shadow
+    const double bottom = s.z0;
     if (bottom < 0.02) {
       cv::fillConvexPoly(free_floor, polygon, cv::Scalar(0));
     } else if (bottom < 1.5) {

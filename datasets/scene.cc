@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <map>
+#include <sstream>
 
 #include "core/camera_model.h"
 #include "datasets/builtin_data.h"
@@ -17,6 +18,12 @@ const std::set<std::string> kObjectTypes = {"room",  "wall", "box",  "cylinder",
 // sRGB in [0, 1] as written in scene files -> linear RGB used for shading.
 float SrgbToLinear(double c) {
   return static_cast<float>(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+}
+
+std::string FormatMetres(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
 }
 
 Eigen::Vector2d Point2(const JsonFields& f, const std::string& key) {
@@ -147,9 +154,15 @@ class SceneBuilder {
       d.z_m = t.NumberOr("z_m", box.z0 + (box.z1 - box.z0) / 2.0, 0.0, 100.0);
       d.material = Material(t, "material", "tag_green");
       const double face_half = d.face < 2 ? box.half_size.y() : box.half_size.x();
-      if (std::abs(d.u_m) + d.width_m / 2.0 > face_half + 1e-9 ||
-          d.z_m - d.height_m / 2.0 < box.z0 - 1e-9 || d.z_m + d.height_m / 2.0 > box.z1 + 1e-9) {
-        t.Fail("width_m", "tag does not fit on its face");
+      if (std::abs(d.u_m) + d.width_m / 2.0 > face_half + 1e-9) {
+        t.Fail("width_m", "tag does not fit on its face: it spans u " + FormatMetres(d.u_m - d.width_m / 2.0) +
+                              ".." + FormatMetres(d.u_m + d.width_m / 2.0) + " m, the face " +
+                              FormatMetres(-face_half) + ".." + FormatMetres(face_half) + " m");
+      }
+      if (d.z_m - d.height_m / 2.0 < box.z0 - 1e-9 || d.z_m + d.height_m / 2.0 > box.z1 + 1e-9) {
+        t.Fail("height_m", "tag does not fit on its face: it spans z " + FormatMetres(d.z_m - d.height_m / 2.0) +
+                               ".." + FormatMetres(d.z_m + d.height_m / 2.0) + " m, the face " +
+                               FormatMetres(box.z0) + ".." + FormatMetres(box.z1) + " m");
       }
       box.decals.push_back(d);
     }
@@ -232,7 +245,7 @@ class SceneBuilder {
   }
 
   void Panel(const JsonFields& f) {
-    f.RejectUnknownKeys({"type", "label", "origin", "axis_u", "axis_v", "width_m", "height_m", "material"});
+    f.RejectUnknownKeys({"type", "label", "origin", "axis_u", "axis_v", "width_m", "height_m", "material", "board"});
     Shape s;
     s.kind = ShapeKind::kPanel;
     s.object = scene_.AddObject(f.StringOr("label", "panel"), "panel");
@@ -247,6 +260,17 @@ class SceneBuilder {
     s.axis_v.normalize();
     s.width_m = f.Number("width_m", 1e-3, 100.0);
     s.height_m = f.Number("height_m", 1e-3, 100.0);
+    // A chessboard: (cols + 1) x (rows + 1) squares centred on the panel.
+    if (auto board = f.OptionalObject("board")) {
+      board->RejectUnknownKeys({"cols", "rows", "square_m"});
+      s.board_cols = board->Integer("cols", 2, 100);
+      s.board_rows = board->Integer("rows", 2, 100);
+      s.square_m = board->Number("square_m", 1e-4, 1.0);
+      if ((s.board_cols + 1) * s.square_m > s.width_m + 1e-9 || (s.board_rows + 1) * s.square_m > s.height_m + 1e-9) {
+        f.Fail("board", "the squares do not fit on the panel");
+      }
+      if (!scene_.materials[s.material].is_chessboard) f.Fail("material", "a board needs a chessboard material");
+    }
     scene_.shapes.push_back(s);
   }
 

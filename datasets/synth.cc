@@ -42,6 +42,8 @@ struct Job {
 
 struct Plan {
   std::vector<Job> jobs;
+  uint64_t set_seed = 0;  // the current set's own seed: noise seeds don't depend on other sets
+  size_t set_first_job = 0;
   Dataset dataset;
   SynthSummary summary;
 };
@@ -55,6 +57,11 @@ double Normal(std::mt19937_64& rng, double sigma) {
 }
 
 double Round6(double x) { return std::round(x * 1e6) / 1e6; }
+
+// Sensor-noise seed of the next job: from the set's seed and the job's index in its set.
+uint64_t NoiseSeed(const Plan& plan) {
+  return plan.set_seed * 0x9E3779B97F4A7C15ull + (plan.jobs.size() - plan.set_first_job) + 1;
+}
 
 FrameLight SampleLight(const SceneLighting& l, std::mt19937_64& rng, double spread) {
   FrameLight light;
@@ -151,7 +158,7 @@ void PlanCalibration(const Scene& world, const RobotParams& robot, const SynthOp
       job.head = head;
       job.light = SampleLight(world.lighting, rng, 1.0);
       job.options = render;
-      job.noise_seed = options.seed * 1000003ull + plan.jobs.size();
+      job.noise_seed = NoiseSeed(plan);
       job.frame.id = FrameId("calib", static_cast<int>(i), HeadName(head));
       job.frame.set = "calibration";
       job.frame.head = head;
@@ -177,7 +184,7 @@ void PlanChessboard(const Scene& world, const RobotParams& robot, const SynthOpt
   const Head head = Head::kUp;  // higher above the floor: more room for the board
   const CameraModel camera(robot.camera, robot.width, robot.height);
   const Eigen::Isometry3d camera_to_world = RobotToWorld(Pose2D{}) * CameraToRobot(robot.head(head));
-  constexpr int kPoses = 16;
+  constexpr int kPoses = 28;
   for (int pose = 0; pose < kPoses; ++pose) {
     Shape panel;
     bool found = false;
@@ -186,8 +193,11 @@ void PlanChessboard(const Scene& world, const RobotParams& robot, const SynthOpt
       const double u = Uniform(rng, 0.3, 0.7) * robot.width, v = Uniform(rng, 0.3, 0.7) * robot.height;
       const Eigen::Vector3d centre((u - robot.camera.cx) / robot.camera.fx * z,
                                    (v - robot.camera.cy) / robot.camera.fy * z, z);
-      const Eigen::Matrix3d R = (Eigen::AngleAxisd(DegToRad(Uniform(rng, -40, 40)), Eigen::Vector3d::UnitX()) *
-                                 Eigen::AngleAxisd(DegToRad(Uniform(rng, -40, 40)), Eigen::Vector3d::UnitY()) *
+      // Tilt directions go round the circle over the poses and tilts are large:
+      // what pins down the principal point in a lens calibration.
+      const double phi = 2.0 * kPi * pose / kPoses + DegToRad(Uniform(rng, -10, 10));
+      const Eigen::Vector3d tilt_axis(std::cos(phi), std::sin(phi), 0.0);
+      const Eigen::Matrix3d R = (Eigen::AngleAxisd(DegToRad(Uniform(rng, 25, 50)), tilt_axis) *
                                  Eigen::AngleAxisd(DegToRad(Uniform(rng, -20, 20)), Eigen::Vector3d::UnitZ()))
                                     .toRotationMatrix();
       const Eigen::Vector3d axis_u = R.col(0), axis_v = R.col(1);
@@ -227,8 +237,8 @@ void PlanChessboard(const Scene& world, const RobotParams& robot, const SynthOpt
     job.head = head;
     job.light = SampleLight(world.lighting, rng, 0.5);
     job.options = render;
-    job.options.supersample = std::max(3, render.supersample);  // crisp corners
-    job.noise_seed = options.seed * 1000003ull + plan.jobs.size();
+    job.options.supersample = std::max(4, render.supersample);  // crisp corners
+    job.noise_seed = NoiseSeed(plan);
     job.frame.id = FrameId("board", pose, nullptr);
     job.frame.set = "chessboard";
     job.frame.head = head;
@@ -250,15 +260,25 @@ void PlanScan(const std::shared_ptr<const Renderer>& renderer, const RobotParams
       // Finish the turn, then the commanded move: turn, then drive, both with noise.
       const Eigen::Vector2d m = scan.moves[station - 1];
       move = CommandedMove{m.x(), m.y()};
+      // The closing turn of the last station's scan (back to about its first heading) ...
       pose.yaw_rad += DegToRad(scan.step_deg + Normal(rng, scan.yaw_noise_deg));
-      pose.yaw_rad += DegToRad(m.y() + Normal(rng, scan.move_yaw_noise_deg));
-      const double forward = m.x() * (1.0 + Normal(rng, scan.move_noise_fraction));
-      pose.x_m += forward * std::cos(pose.yaw_rad);
-      pose.y_m += forward * std::sin(pose.yaw_rad);
-      if (ClearanceM(world, {pose.x_m, pose.y_m}) < 0.15) {
+      // ... then the move. A real robot would stop at an obstacle: draw the noise
+      // again while the noisy move would end inside one.
+      Pose2D moved;
+      bool clear = false;
+      for (int attempt = 0; attempt < 50 && !clear; ++attempt) {
+        moved = pose;
+        moved.yaw_rad += DegToRad(m.y() + Normal(rng, scan.move_yaw_noise_deg));
+        const double forward = m.x() * (1.0 + Normal(rng, scan.move_noise_fraction));
+        moved.x_m += forward * std::cos(moved.yaw_rad);
+        moved.y_m += forward * std::sin(moved.yaw_rad);
+        clear = ClearanceM(world, {moved.x_m, moved.y_m}) >= 0.15;
+      }
+      if (!clear) {
         throw InputError(world.file, "scan.moves[" + std::to_string(station - 1) + "]",
                          "the move takes the robot into an obstacle or a wall");
       }
+      pose = moved;
     }
     for (int step = 0; step < scan.steps; ++step) {
       double commanded = 0.0;
@@ -280,7 +300,7 @@ void PlanScan(const std::shared_ptr<const Renderer>& renderer, const RobotParams
         job.pose = pose;
         job.light = light;
         job.options = render;
-        job.noise_seed = options.seed * 1000003ull + plan.jobs.size();
+        job.noise_seed = NoiseSeed(plan);
         std::ostringstream id;
         id << "scan_s" << station << "_k" << std::setw(2) << std::setfill('0') << step << '_' << HeadName(head);
         job.frame.id = id.str();
@@ -297,6 +317,7 @@ void PlanScan(const std::shared_ptr<const Renderer>& renderer, const RobotParams
     }
   }
   plan.summary.scan_stations = stations;
+  plan.summary.scan_steps = scan.steps;
 }
 
 void PlanColors(const std::shared_ptr<const Renderer>& renderer, const RobotParams& robot,
@@ -307,8 +328,10 @@ void PlanColors(const std::shared_ptr<const Renderer>& renderer, const RobotPara
   if (landmarks.empty()) throw InputError(world.file, "objects", "the colors set needs cones or tags");
   constexpr int kFrames = 40;
   const double half_fov = DegToRad(PinholeHfovDeg(robot.camera.fx, robot.width)) / 2.0;
+  const CameraModel camera(robot.camera, robot.width, robot.height);
   for (int f = 0; f < kFrames; ++f) {
     Pose2D pose;
+    Head head = Head::kDown;
     bool found = false;
     for (int attempt = 0; attempt < 5000 && !found; ++attempt) {
       const Json& target = landmarks[std::uniform_int_distribution<size_t>(0, landmarks.size() - 1)(rng)];
@@ -322,19 +345,29 @@ void PlanColors(const std::shared_ptr<const Renderer>& renderer, const RobotPara
       const Eigen::Vector2d p = t - distance * Eigen::Vector2d(std::cos(heading), std::sin(heading));
       if ((p.array() < world.bounds_min.array() + 0.2).any() || (p.array() > world.bounds_max.array() - 0.2).any()) continue;
       if (ClearanceM(world, p) < 0.2) continue;
-      pose = Pose2D{p.x(), p.y(), heading + Uniform(rng, -0.7, 0.7) * half_fov};
+      const Pose2D candidate{p.x(), p.y(), heading + Uniform(rng, -0.7, 0.7) * half_fov};
+      // The target's middle must project well inside the image of the chosen head.
+      const Head candidate_head = Uniform(rng, 0.0, 1.0) < 0.5 ? Head::kDown : Head::kUp;
+      const double z = target.contains("normal") ? target["z_m"].get<double>() : 0.12;
+      const Eigen::Vector3d in_camera = (RobotToWorld(candidate) * CameraToRobot(robot.head(candidate_head))).inverse() *
+                                        Eigen::Vector3d(t.x(), t.y(), z);
+      if (in_camera.z() < 0.2) continue;
+      const Eigen::Vector2d px = camera.Project(in_camera);
+      if (px.x() < 40 || px.y() < 40 || px.x() > robot.width - 40 || px.y() > robot.height - 40) continue;
+      pose = candidate;
+      head = candidate_head;
       found = true;
     }
     if (!found) throw InputError(world.file, "objects", "no robot pose sees a cone or tag");
     Job job;
     job.renderer = renderer;
     job.robot = &robot;
-    job.head = Uniform(rng, 0.0, 1.0) < 0.5 ? Head::kDown : Head::kUp;
+    job.head = head;
     job.pose = pose;
     job.light = SampleLight(world.lighting, rng, 2.0);  // the colours must hold up under other lights
     job.options = render;
     job.options.masks = true;
-    job.noise_seed = options.seed * 1000003ull + plan.jobs.size();
+    job.noise_seed = NoiseSeed(plan);
     job.frame.id = FrameId("colors", f, nullptr);
     job.frame.set = "colors";
     job.frame.head = job.head;
@@ -473,21 +506,29 @@ SynthSummary Synthesize(const std::string& out_dir, const SynthOptions& options)
   render.sensor_effects = !options.clean;
   Plan plan;
   std::mt19937_64 rng(options.seed);
-  // Each set draws from its own stream, so adding one set leaves the others' bytes alone.
+  // Each set draws from its own stream (drawn whether or not the set is
+  // rendered), so the frames of one set do not depend on which others are asked for.
+  std::map<std::string, uint64_t> set_seeds;
+  for (const char* set : {"calibration", "chessboard", "scan", "colors"}) set_seeds[set] = rng();
+  const auto begin_set = [&](const std::string& set) {
+    plan.set_seed = set_seeds[set];
+    plan.set_first_job = plan.jobs.size();
+    return std::mt19937_64(set_seeds[set]);
+  };
   if (options.sets.count("calibration")) {
-    std::mt19937_64 r(rng() ^ 0xC0FFEEull);
+    std::mt19937_64 r = begin_set("calibration");
     PlanCalibration(world, robot, options, r, plan, render);
   }
   if (options.sets.count("chessboard")) {
-    std::mt19937_64 r(rng() ^ 0xB0A4Dull);
+    std::mt19937_64 r = begin_set("chessboard");
     PlanChessboard(world, robot, options, r, plan, render);
   }
   if (options.sets.count("scan")) {
-    std::mt19937_64 r(rng() ^ 0x5CA4ull);
+    std::mt19937_64 r = begin_set("scan");
     PlanScan(world_renderer, robot, options, r, plan, render);
   }
   if (options.sets.count("colors")) {
-    std::mt19937_64 r(rng() ^ 0xC0104ull);
+    std::mt19937_64 r = begin_set("colors");
     PlanColors(colors_renderer, robot, options, r, plan, render);
   }
 
@@ -496,7 +537,11 @@ SynthSummary Synthesize(const std::string& out_dir, const SynthOptions& options)
   std::error_code ignored;
   fs::remove_all(temp, ignored);
   try {
-    for (const char* sub : {"images", "masks", "truth"}) fs::create_directories(temp / sub);
+    for (const char* sub : {"images", "masks", "truth"}) {
+      std::error_code error;
+      fs::create_directories(temp / sub, error);
+      if (error) throw InputError(out_dir, "", "cannot create the output folder: " + error.message());
+    }
     RunJobs(plan.jobs, temp, options, SceneClasses(colors_renderer->scene()));
     Dataset& dataset = plan.dataset;
     dataset.dir = temp.string();
@@ -542,7 +587,10 @@ std::string FormatSynthSummary(const SynthSummary& s) {
     out << "  " << std::left << std::setw(12) << set << std::right << std::setw(4) << count << " frames";
     if (set == "calibration") out << "  (" << s.calibration_distances << " distances 0.10-3.50 m, both heads, board and box)";
     if (set == "chessboard") out << "  (9x6 inner corners, 25 mm squares, head up)";
-    if (set == "scan") out << "  (" << s.scan_stations << " stations x 18 steps x 2 heads, " << s.missed_turns << " lost turns)";
+    if (set == "scan") {
+      out << "  (" << s.scan_stations << " stations x " << s.scan_steps << " steps x 2 heads, " << s.missed_turns
+          << " lost turns)";
+    }
     if (set == "colors") out << "  (world " << s.colors_world << ", " << s.colors_train << " train / " << s.colors_test << " test)";
     out << "\n";
   }

@@ -37,6 +37,7 @@ struct SynthSummary {
   int frames = 0;
   int calibration_distances = 0;
   int scan_stations = 0;
+  int scan_steps = 0;
   int missed_turns = 0;
   int colors_train = 0;
   int colors_test = 0;

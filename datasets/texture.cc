@@ -149,10 +149,10 @@ cv::Mat3f Wall(const Material& m, std::mt19937_64& rng) {
                cv::LINE_AA);
   }
   // Scuffs near the floor.
-  for (int i = 0; i < 40; ++i) {
-    const cv::Point c(static_cast<int>(u(rng) * cols), row_of(0.09f + 0.12f * u(rng)));
-    cv::ellipse(image, c, cv::Size(3 + static_cast<int>(u(rng) * 12), 1 + static_cast<int>(u(rng) * 3)), 0, 0,
-                360, ToScalar(paint * (0.6f + 0.2f * u(rng))), cv::FILLED, cv::LINE_AA);
+  for (int i = 0; i < 30; ++i) {
+    const cv::Point c(static_cast<int>(u(rng) * cols), row_of(0.09f + 0.1f * u(rng)));
+    cv::ellipse(image, c, cv::Size(2 + static_cast<int>(u(rng) * 6), 1 + static_cast<int>(u(rng) * 2)), 0, 0,
+                360, ToScalar(paint * (0.8f + 0.1f * u(rng))), cv::FILLED, cv::LINE_AA);
   }
   // Baseboard with a lighter lip.
   cv::rectangle(image, cv::Point(0, row_of(0.08f)), cv::Point(cols - 1, rows - 1), ToScalar(base), cv::FILLED);

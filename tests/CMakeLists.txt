@@ -20,3 +20,5 @@ rovio_add_test(render_geometry_test render_geometry_test.cc rovio::datasets)
 rovio_add_test(scene_test scene_test.cc rovio::datasets)
 rovio_add_test(cli_test cli_test.cc rovio::core)
 add_dependencies(cli_test rovio)  # runs the real `rovio` binary
+rovio_add_test(chessboard_test chessboard_test.cc rovio::datasets)
+rovio_add_test(synth_test synth_test.cc rovio::datasets)

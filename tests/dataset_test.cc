@@ -1,3 +1,4 @@
+#include "tests/test_util.h"
 #include "core/dataset.h"
 
 #include <gtest/gtest.h>
@@ -61,16 +62,6 @@ const char* kFiles[] = {"robot_truth.params.json",
                         "masks/colors_1.cone.png",
                         "masks/colors_1.tag.png",
                         "truth/s0-0-down.columns.json"};
-
-InputError ThrowsInputError(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return InputError("", "", "");
-}
 
 class DatasetTest : public ::testing::Test {
  protected:

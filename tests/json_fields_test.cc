@@ -1,3 +1,4 @@
+#include "tests/test_util.h"
 #include "core/json_fields.h"
 
 #include <gtest/gtest.h>
@@ -11,17 +12,6 @@
 
 namespace rovio {
 namespace {
-
-// Runs `action`, which must throw InputError, and returns the error.
-InputError ThrowsInputError(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return InputError("", "", "");
-}
 
 void ExpectError(const std::function<void()>& action, const std::string& file,
                  const std::string& field, const std::string& problem_part) {

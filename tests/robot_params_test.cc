@@ -1,3 +1,4 @@
+#include "tests/test_util.h"
 #include "core/robot_params.h"
 
 #include <gtest/gtest.h>
@@ -32,16 +33,6 @@ const char* kValidParams = R"({
   "ranging": {"curve": [1, 2, 3]},
   "notes": "hand made"
 })";
-
-InputError ThrowsInputError(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return InputError("", "", "");
-}
 
 class RobotParamsTest : public ::testing::Test {
  protected:
