@@ -1,5 +1,5 @@
-#include "tests/test_util.h"
 #include "core/json_fields.h"
+#include "tests/test_util.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -1,5 +1,5 @@
-#include "tests/test_util.h"
 #include "core/robot_params.h"
+#include "tests/test_util.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
