@@ -1,3 +1,7 @@
 # The workbench CLI. (rovio-mapper, the lean runtime, links rovio::core only.)
 add_executable(rovio rovio.cc synth_command.cc)
 target_link_libraries(rovio PRIVATE rovio::datasets CLI11::CLI11)
+
+# The lean runtime mapper: rovio::core only.
+add_executable(rovio-mapper rovio_mapper.cc)
+target_link_libraries(rovio-mapper PRIVATE rovio::core CLI11::CLI11)

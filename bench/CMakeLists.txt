@@ -1,2 +1,8 @@
 add_executable(render_bench render_bench.cc)
 target_link_libraries(render_bench PRIVATE rovio::datasets benchmark::benchmark)
+add_executable(obstacle_bench obstacle_bench.cc)
+target_link_libraries(obstacle_bench PRIVATE rovio::datasets benchmark::benchmark)
+add_executable(rotation_bench rotation_bench.cc)
+target_link_libraries(rotation_bench PRIVATE rovio::datasets benchmark::benchmark)
+add_executable(mapper_bench mapper_bench.cc)
+target_link_libraries(mapper_bench PRIVATE rovio::datasets benchmark::benchmark)

@@ -1,14 +1,29 @@
 # core: the runtime. Depends on OpenCV, Eigen and nlohmann-json only (never Ceres or libsvm).
 add_library(rovio_core
   atomic_file.cc
+  bearing.cc
   camera_model.cc
   dataset.cc
+  edge_boundary.cc
   error.cc
+  floor_segmentation.cc
   json_fields.cc
+  map_output.cc
+  navigation.cc
+  occupancy_grid.cc
+  path_planner.cc
+  ranging.cc
   robot_params.cc
+  ros_map.cc
+  rotation_estimation.cc
+  scan_mapper.cc
+  scan_matching.cc
+  scan_poses.cc
+  scan_set.cc
+  segments.cc
 )
 add_library(rovio::core ALIAS rovio_core)
 target_link_libraries(rovio_core PUBLIC
-  opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d
+  opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_features2d opencv_flann
   Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_include_directories(rovio_core PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})

@@ -614,8 +614,11 @@ void ComputeColumnTruth(const Scene& scene, const FrameContext& ctx, const Rende
   for (size_t i = 0; i < columns.size(); ++i) {
     const int u = columns[i];
     const Eigen::Vector3d dir_robot = (rays.camera_to_robot * Eigen::Vector3d(normalized[i].x, normalized[i].y, 1.0)).normalized();
-    const auto [hit, dir] = trace_robot_dir(dir_robot);
-    const Eigen::Vector3d floor_point = ctx.camera_world + hit.t * dir;
+    // The floor point itself (not whatever the ray hits: at an object's side
+    // edge the exact ray may graze the object).
+    const Eigen::Vector3d dir = robot_to_world * dir_robot;
+    if (dir.z() >= 0.0) continue;
+    const Eigen::Vector3d floor_point = ctx.camera_world + (-ctx.camera_world.z() / dir.z()) * dir;
     const Eigen::Vector3d offset_robot = world_to_robot * (floor_point - ctx.camera_world);
     truth.row_px[u] = 0.5 * (floor_row[i] + other_row[i]);
     truth.range_m[u] = offset_robot.head<2>().norm();

@@ -91,11 +91,11 @@ void DrawPoster(cv::Mat3f& image, std::mt19937_64& rng, cv::Rect area) {
 
 cv::Mat3f Carpet(const Material& m, std::mt19937_64& rng) {
   const int size = 1024;  // 2 m at 2 mm texels
-  // Tufts of the palette's colours (about 1 cm), a faint large-scale wear pattern
+  // Tufts of the palette's colours (about 8 mm), a faint large-scale wear pattern
   // and per-texel fibre speckle: like the papers' multi-coloured lab carpet.
-  const cv::Mat1f tufts = TileableNoise(rng, size, 160) * 0.75f + TileableNoise(rng, size, 48) * 0.25f;
+  const cv::Mat1f tufts = TileableNoise(rng, size, 256) * 0.75f + TileableNoise(rng, size, 48) * 0.25f;
   const cv::Mat1f wear = TileableNoise(rng, size, 8);
-  const cv::Mat1f speckle = GaussianNoise(rng, size, size, 0.09f);
+  const cv::Mat1f speckle = GaussianNoise(rng, size, size, 0.06f);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
   const int n = static_cast<int>(m.colors.size());
   cv::Mat3f image(size, size);

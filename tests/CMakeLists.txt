@@ -22,3 +22,13 @@ rovio_add_test(cli_test cli_test.cc rovio::core)
 add_dependencies(cli_test rovio)  # runs the real `rovio` binary
 rovio_add_test(chessboard_test chessboard_test.cc rovio::datasets)
 rovio_add_test(synth_test synth_test.cc rovio::datasets)
+rovio_add_test(floor_segmentation_test floor_segmentation_test.cc rovio::datasets)
+rovio_add_test(edge_boundary_test edge_boundary_test.cc rovio::datasets)
+rovio_add_test(ranging_test ranging_test.cc rovio::datasets)
+rovio_add_test(rotation_estimation_test rotation_estimation_test.cc rovio::datasets)
+rovio_add_test(occupancy_grid_test occupancy_grid_test.cc rovio::datasets)
+rovio_add_test(path_planner_test path_planner_test.cc rovio::datasets)
+rovio_add_test(ros_map_test ros_map_test.cc rovio::datasets)
+rovio_add_test(scan_poses_test scan_poses_test.cc rovio::core)
+rovio_add_test(scan_mapper_test scan_mapper_test.cc rovio::datasets rovio::eval)
+add_dependencies(scan_mapper_test rovio-mapper)  # checks the binary's libraries

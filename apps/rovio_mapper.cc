@@ -1,0 +1,145 @@
+// rovio-mapper: the lean runtime. Maps a dataset's 360-degree scans with a
+// parameter file exported by the workbench, and plans paths on the map.
+// Links rovio::core only (OpenCV, Eigen, nlohmann-json): no Ceres, no libsvm.
+
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+#include <map>
+
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/map_output.h"
+#include "core/path_planner.h"
+#include "core/robot_params.h"
+#include "core/ros_map.h"
+#include "core/scan_mapper.h"
+
+namespace {
+
+Eigen::Vector2d ParsePoint(const std::string& text, const std::string& flag) {
+  const size_t comma = text.find(',');
+  try {
+    if (comma == std::string::npos) throw std::invalid_argument("");
+    size_t used_x = 0, used_y = 0;
+    const double x = std::stod(text.substr(0, comma), &used_x);
+    const double y = std::stod(text.substr(comma + 1), &used_y);
+    if (used_x != comma || used_y != text.size() - comma - 1 || !std::isfinite(x) || !std::isfinite(y)) {
+      throw std::invalid_argument("");
+    }
+    return {x, y};
+  } catch (const std::exception&) {
+    throw rovio::InputError("", flag, "expected X,Y in metres, found \"" + text + "\"");
+  }
+}
+
+int RunPlan(const std::string& map_yaml, const std::string& from, const std::string& to, double radius_m,
+            bool unknown_free) {
+  const rovio::RosMap map = rovio::LoadRosMap(map_yaml);
+  const rovio::OccupancyGrid grid = rovio::RosMapToGrid(map);
+  rovio::PlannerOptions options;
+  options.robot_radius_m = radius_m;
+  options.unknown_is_free = unknown_free;
+  const rovio::PathPlan plan = rovio::PlanPath(grid, ParsePoint(from, "--from"), ParsePoint(to, "--to"), options);
+  if (!plan.ok()) {
+    std::cerr << "rovio-mapper plan: no path: " << plan.message << "\n";
+    return 3;
+  }
+  rovio::Json waypoints = rovio::Json::array();
+  for (const Eigen::Vector2d& p : plan.waypoints) waypoints.push_back({p.x(), p.y()});
+  std::cout << rovio::Json{{"length_m", plan.length_m}, {"waypoints", waypoints}}.dump() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"rovio-mapper: map a Rovio's 360-degree scans with a workbench parameter file; plan paths on the map.",
+               "rovio-mapper"};
+  app.require_subcommand(0, 1);
+  std::string params_path, scan_dir, out_dir;
+  std::string obstacles = "edges", models = "geometric", fusion = "heads", rotation = "sift", points = "columns";
+  rovio::MapperOptions options;
+  bool quiet = false, no_scan_matching = false, hit_count = false;
+  app.add_option("--params", params_path, "Parameter file (rovio-params)");
+  app.add_option("--scan", scan_dir, "Dataset folder with scan frames");
+  app.add_option("--out", out_dir, "Output folder: map.yaml, map.pgm, map.png, scan.json");
+  app.add_option("--obstacles", obstacles, "Obstacle finder")->check(CLI::IsMember({"edges", "floor"}))->capture_default_str();
+  app.add_option("--models", models, "Ranging: flat floor + stereo, or the parameter file's fitted curves")
+      ->check(CLI::IsMember({"geometric", "curves"}))
+      ->capture_default_str();
+  app.add_option("--method", fusion, "Which ranges to use and how to fuse them")
+      ->check(CLI::IsMember({"down", "up", "stereo", "heads", "paper", "inverse-variance"}))
+      ->capture_default_str();
+  app.add_option("--rotation", rotation, "How turns are measured")
+      ->check(CLI::IsMember({"sift", "orb", "akaze", "phase", "commanded"}))
+      ->capture_default_str();
+  app.add_option("--points", points, "Rays per column or per angular segment")
+      ->check(CLI::IsMember({"columns", "segments"}))
+      ->capture_default_str();
+  app.add_option("--segments", options.segments, "Angular segments per image")->check(CLI::Range(1, 640))->capture_default_str();
+  app.add_option("--cell", options.cell_m, "Grid cell size, metres")->check(CLI::Range(0.005, 1.0))->capture_default_str();
+  app.add_option("--max-range", options.max_range_m, "Ranges beyond this only clear space, metres")
+      ->check(CLI::Range(0.2, 20.0))
+      ->capture_default_str();
+  app.add_option("--false-edge-rows", options.false_edge_rows, "Down head: ignore edges in this many bottom rows")
+      ->check(CLI::Range(0, 479))
+      ->capture_default_str();
+  app.add_flag("--hit-count", hit_count, "The second paper's hit-count grid instead of log-odds");
+  app.add_flag("--no-scan-matching", no_scan_matching, "Trust the commanded moves between stations");
+  app.add_flag("--oracle", options.oracle, "Use the dataset's pose_truth (evaluation only)");
+  app.add_flag("--quiet", quiet, "No progress on stderr");
+
+  CLI::App* plan = app.add_subcommand("plan", "Shortest path on a map (A* on the grid inflated by the robot radius)");
+  std::string map_yaml, from, to;
+  double radius_m = 0.18;
+  bool unknown_free = false;
+  plan->add_option("--map", map_yaml, "map.yaml written by rovio-mapper")->required();
+  plan->add_option("--from", from, "Start X,Y in metres (world frame)")->required();
+  plan->add_option("--to", to, "Goal X,Y in metres")->required();
+  plan->add_option("--radius", radius_m, "Robot radius, metres")->check(CLI::Range(0.0, 5.0))->capture_default_str();
+  plan->add_flag("--unknown-free", unknown_free, "Plan through unknown cells");
+
+  try {
+    app.parse(argc, argv);
+    if (*plan) return RunPlan(map_yaml, from, to, radius_m, unknown_free);
+    if (params_path.empty() || scan_dir.empty() || out_dir.empty()) {
+      throw CLI::RequiredError("--params, --scan and --out");
+    }
+    const std::map<std::string, rovio::FusionRule> rules = {{"down", rovio::FusionRule::kDown},
+                                                            {"up", rovio::FusionRule::kUp},
+                                                            {"stereo", rovio::FusionRule::kStereo},
+                                                            {"heads", rovio::FusionRule::kHeads},
+                                                            {"paper", rovio::FusionRule::kPaper},
+                                                            {"inverse-variance", rovio::FusionRule::kInverseVariance}};
+    options.obstacles = obstacles == "floor" ? rovio::ObstacleMethod::kFloor : rovio::ObstacleMethod::kEdges;
+    options.models = models == "curves" ? rovio::RangeModels::kCurves : rovio::RangeModels::kGeometric;
+    options.fusion = rules.at(fusion);
+    options.points = points == "segments" ? rovio::MapPoints::kSegments : rovio::MapPoints::kColumns;
+    options.commanded_rotation = rotation == "commanded";
+    if (!options.commanded_rotation) options.rotation.method = rovio::ParseRotationMethod(rotation, "", "--rotation");
+    options.scan_matching = !no_scan_matching;
+    if (hit_count) options.grid.mode = rovio::GridMode::kHitCount;
+    if (!quiet) options.progress = [](const std::string& line) { std::cerr << "rovio-mapper: " << line << "\n"; };
+
+    const rovio::RobotParams params = rovio::LoadRobotParams(params_path);
+    const rovio::Dataset dataset = rovio::LoadDataset(scan_dir);
+    const rovio::MapResult result = rovio::MapScan(dataset, params, params_path, options);
+    rovio::WriteMapOutputs(out_dir, result, options, dataset.scene_truth);
+    std::cout << "rovio-mapper: " << result.steps.size() << " steps from " << result.stations.size()
+              << " stations mapped into " << out_dir << "/map.yaml (" << result.grid.OccupiedCentres().size()
+              << " occupied cells)\n";
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "rovio-mapper: " << e.what() << " (see rovio-mapper --help)\n";
+    return 2;
+  } catch (const rovio::InputError& e) {
+    std::cerr << "rovio-mapper: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "rovio-mapper: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

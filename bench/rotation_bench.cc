@@ -1,0 +1,132 @@
+// Rotation estimation per pair of 640x480 frames on one core: SIFT, ORB, AKAZE
+// (each over the whole band and with the column crop of a predicted turn) and
+// phase correlation, on two noisy lab renders (sensor effects, JPEG quality 70)
+// 20 degrees apart. Against a same-run baseline of plain OpenCV on the same
+// pair: cvtColor to grey and a 7x7 GaussianBlur of both images. Reported as
+// x_baseline (time / baseline time; noisy machines: ratios, not ms) and
+// ms_per_pair.
+
+#include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <functional>
+
+#include "core/rotation_estimation.h"
+#include "datasets/renderer.h"
+#include "datasets/scene.h"
+#include "datasets/synth.h"
+
+namespace {
+
+constexpr double kTurnDeg = 20.0;  // the scan's step
+
+cv::Mat JpegRoundTrip(const cv::Mat& image) {
+  std::vector<uchar> bytes;
+  cv::imencode(".jpg", image, bytes, {cv::IMWRITE_JPEG_QUALITY, 70});
+  return cv::imdecode(bytes, cv::IMREAD_COLOR);
+}
+
+// The down head facing the desk, chair and boxes, then turned 20 deg to the left.
+struct Pair {
+  Pair() : robot(rovio::LoadRobot("rovio-a")) {
+    rovio::Scene scene = rovio::LoadWorld("lab");
+    rovio::PrepareSceneTextures(scene, 1);
+    const rovio::Renderer renderer(std::move(scene));
+    rovio::RenderOptions options;
+    options.column_truth = false;
+    before = JpegRoundTrip(renderer.Render(robot, rovio::Head::kDown, {0.0, 0.0, 0.0}, {}, options, 21).image);
+    after = JpegRoundTrip(
+        renderer.Render(robot, rovio::Head::kDown, {0.0, 0.0, rovio::DegToRad(kTurnDeg)}, {}, options, 22).image);
+  }
+  rovio::RobotParams robot;
+  cv::Mat before;
+  cv::Mat after;
+};
+
+const Pair& SharedPair() {
+  static const Pair pair;
+  return pair;
+}
+
+void Baseline(const cv::Mat& before, const cv::Mat& after) {
+  cv::Mat grey, blurred;
+  for (const cv::Mat* image : {&before, &after}) {
+    cv::cvtColor(*image, grey, cv::COLOR_BGR2GRAY);
+    cv::GaussianBlur(grey, blurred, cv::Size(7, 7), 0);
+    benchmark::DoNotOptimize(blurred.data);
+  }
+}
+
+double SecondsPerCall(const std::function<void()>& call, int calls) {
+  call();  // warm up (allocations, OpenCV's lazily built tables)
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < calls; ++i) call();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / calls;
+}
+
+// Seconds per pair of the baseline, measured once in this run.
+double BaselineSeconds() {
+  static const double seconds = SecondsPerCall([] { Baseline(SharedPair().before, SharedPair().after); }, 300);
+  return seconds;
+}
+
+void Measure(benchmark::State& state, const std::function<void()>& work) {
+  BaselineSeconds();
+  work();
+  double seconds = 0.0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    work();
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  const double per_pair = seconds / static_cast<double>(state.iterations());
+  state.counters["ms_per_pair"] = per_pair * 1e3;
+  state.counters["x_baseline"] = per_pair / BaselineSeconds();
+}
+
+void BM_Baseline_Grey_Blur7(benchmark::State& state) {
+  Measure(state, [] { Baseline(SharedPair().before, SharedPair().after); });
+}
+BENCHMARK(BM_Baseline_Grey_Blur7)->Unit(benchmark::kMillisecond);
+
+// Args: method, predicted turn given (1) or not (0).
+void BM_Rotation(benchmark::State& state) {
+  const Pair& pair = SharedPair();
+  rovio::RotationOptions options;
+  options.method = static_cast<rovio::RotationMethod>(state.range(0));
+  const rovio::RotationEstimator estimator(pair.robot, rovio::Head::kDown, options);
+  rovio::RotationHints hints;
+  if (state.range(1) != 0) hints.predicted_yaw_rad = rovio::DegToRad(kTurnDeg);
+  rovio::RotationEstimate estimate;
+  Measure(state, [&] {
+    estimate = estimator.Estimate(pair.before, pair.after, hints);
+    benchmark::DoNotOptimize(estimate.yaw_rad);
+  });
+  state.counters["error_deg"] = rovio::RadToDeg(estimate.yaw_rad) - kTurnDeg;
+  state.counters["inliers"] = estimate.inliers;
+  state.SetLabel(std::string(rovio::RotationMethodName(options.method)) +
+                 (hints.predicted_yaw_rad ? " + predicted-turn crop" : "") + (estimate.ok ? "" : " (not ok)"));
+}
+BENCHMARK(BM_Rotation)
+    ->Args({static_cast<int>(rovio::RotationMethod::kSift), 0})
+    ->Args({static_cast<int>(rovio::RotationMethod::kSift), 1})
+    ->Args({static_cast<int>(rovio::RotationMethod::kOrb), 0})
+    ->Args({static_cast<int>(rovio::RotationMethod::kOrb), 1})
+    ->Args({static_cast<int>(rovio::RotationMethod::kAkaze), 0})
+    ->Args({static_cast<int>(rovio::RotationMethod::kAkaze), 1})
+    ->Args({static_cast<int>(rovio::RotationMethod::kPhase), 0})
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);  // one core: OpenCV would otherwise split detection and DFTs over threads
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,26 @@
+#pragma once
+
+// What `rovio-mapper` writes: the ROS map_server pair (map.yaml + map.pgm),
+// map.png for a person (the grid, the robot's poses and rays, and the true
+// obstacle outlines when the dataset has them), and scan.json with the poses,
+// per-segment ranges and every confidence.
+
+#include <string>
+
+#include "core/dataset.h"
+#include "core/scan_mapper.h"
+
+namespace rovio {
+
+// The picture of a map: free white, occupied black, unknown grey; rays thin
+// blue, poses red arrows, stations circles, truth footprints green.
+cv::Mat DrawMap(const MapResult& result, const Json& scene_truth, int pixels_per_cell = 6);
+
+Json ScanJson(const MapResult& result, const MapperOptions& options);
+
+// Creates `out_dir` when needed and writes map.yaml, map.pgm, map.png and
+// scan.json, each atomically.
+void WriteMapOutputs(const std::string& out_dir, const MapResult& result, const MapperOptions& options,
+                     const Json& scene_truth);
+
+}  // namespace rovio

@@ -1,0 +1,325 @@
+#include "core/scan_mapper.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <sstream>
+
+#include "core/edge_boundary.h"
+#include "core/floor_segmentation.h"
+#include "core/ranging.h"
+#include "core/scan_poses.h"
+#include "core/scan_set.h"
+
+namespace rovio {
+namespace {
+
+cv::Mat LoadFrameImage(const Dataset& dataset, const Frame& frame, const RobotParams& params) {
+  const std::string path = dataset.PathOf(frame.image);
+  const cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+  if (image.empty()) throw InputError(path, "", "cannot read the image (frame " + frame.id + ")");
+  if (image.cols != params.width || image.rows != params.height) {
+    throw InputError(path, "", "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                                   " but the parameters say " + std::to_string(params.width) + "x" +
+                                   std::to_string(params.height));
+  }
+  return image;
+}
+
+struct MethodSet {
+  RangingMethod down, up, stereo;
+  std::vector<RangingMethod> used;
+};
+
+MethodSet MethodsFor(const MapperOptions& options) {
+  const bool curves = options.models == RangeModels::kCurves;
+  MethodSet m;
+  m.down = curves ? RangingMethod::kGroundDown : RangingMethod::kFlatFloorDown;
+  m.up = curves ? RangingMethod::kGroundUp : RangingMethod::kFlatFloorUp;
+  m.stereo = curves ? RangingMethod::kStereoCurve : RangingMethod::kStereoGeometric;
+  switch (options.fusion) {
+    case FusionRule::kDown: m.used = {m.down}; break;
+    case FusionRule::kUp: m.used = {m.up}; break;
+    case FusionRule::kStereo: m.used = {m.stereo}; break;
+    case FusionRule::kHeads: m.used = {m.down, m.up}; break;
+    default: m.used = {m.down, m.up, m.stereo}; break;
+  }
+  return m;
+}
+
+bool Uses(const MethodSet& m, RangingMethod method) {
+  return std::find(m.used.begin(), m.used.end(), method) != m.used.end();
+}
+
+// Everything the runtime needs that does not change between frames.
+class StepPerception {
+ public:
+  StepPerception(const RobotParams& params, const std::string& params_file, const MapperOptions& options)
+      : params_(params),
+        options_(options),
+        methods_(MethodsFor(options)),
+        ranger_(params, LoadRangingSection(params, params_file)),
+        layout_(SegmentLayoutOf(params, options.segments)),
+        flat_down_(params, Head::kDown),
+        flat_up_(params, Head::kUp) {
+    // A curve method needs its curve: fail now, before any image is read.
+    for (RangingMethod method : methods_.used) {
+      const std::vector<double> none(params.width, std::numeric_limits<double>::quiet_NaN());
+      ranger_.Range(method, none, none);
+    }
+    const ShiftRange shifts = StereoShiftRange(params, 0.25, 6.0);
+    stereo_.min_shift_px = shifts.min_px;
+    stereo_.max_shift_px = shifts.max_px;
+    floor_ = RobustFloorSegmentation();
+  }
+
+  struct Observation {
+    std::vector<ColumnRanges> columns;  // one per used method
+    FusedSegments fused;
+    std::vector<double> down_ranges_m;  // per column of each image, from its own camera
+    std::vector<double> up_ranges_m;    // (parallax hints for the rotation estimator)
+  };
+
+  Observation Observe(const cv::Mat& down, const cv::Mat& up) const {
+    std::vector<double> rows_down, rows_up, stereo_down, stereo_up;
+    if (options_.obstacles == ObstacleMethod::kEdges && Uses(methods_, methods_.stereo)) {
+      const StereoEdgeMatch match = MatchStereoEdges(up, down, stereo_);
+      rows_down = LowestEdgeRows(match.down_edges, options_.false_edge_rows, true);
+      rows_up = match.row_up_px;
+      stereo_down = match.row_down_px;
+      stereo_up = match.row_up_px;
+    } else if (options_.obstacles == ObstacleMethod::kEdges) {
+      EdgeBoundaryOptions down_options;
+      down_options.ignore_bottom_rows = options_.false_edge_rows;
+      rows_down = FindEdgeBoundary(down, down_options).row_px;
+      if (Uses(methods_, methods_.up)) rows_up = FindEdgeBoundary(up).row_px;
+    } else {
+      rows_down = SegmentFloor(down, floor_).row_px;
+      rows_up = SegmentFloor(up, floor_).row_px;
+      stereo_down = rows_down;
+      stereo_up = rows_up;
+    }
+    Observation out;
+    std::vector<SegmentRanges> segments;
+    for (RangingMethod method : methods_.used) {
+      const bool stereo = method == methods_.stereo;
+      ColumnRanges columns = ranger_.Range(method, stereo ? stereo_down : rows_down, stereo ? stereo_up : rows_up);
+      segments.push_back(SegmentColumns(columns, layout_));
+      out.columns.push_back(std::move(columns));
+    }
+    if (options_.fusion == FusionRule::kPaper) {
+      out.fused = FusePaperRule(segments[0], segments[1], segments[2], ranger_.ranging());
+    } else {
+      out.fused = FuseInverseVariance(segments, ranger_.ranging());
+    }
+    if (rows_up.empty()) rows_up = FindEdgeBoundary(up).row_px;
+    out.down_ranges_m = flat_down_.ColumnRangesM(rows_down);
+    out.up_ranges_m = flat_up_.ColumnRangesM(rows_up);
+    return out;
+  }
+
+ private:
+  RobotParams params_;
+  MapperOptions options_;
+  MethodSet methods_;
+  ColumnRanger ranger_;
+  SegmentLayout layout_;
+  FlatFloorRanging flat_down_;
+  FlatFloorRanging flat_up_;
+  StereoEdgeOptions stereo_;
+  FloorSegmentationOptions floor_;
+};
+
+Pose2D PoseFromTruth(const FramePose& truth) { return {truth.x_m, truth.y_m, DegToRad(truth.yaw_deg)}; }
+
+Pose2D Compose(const Eigen::Isometry2d& correction, const Pose2D& pose) {
+  const Eigen::Vector2d xy = correction * Eigen::Vector2d(pose.x_m, pose.y_m);
+  const double turn = std::atan2(correction.linear()(1, 0), correction.linear()(0, 0));
+  return {xy.x(), xy.y(), pose.yaw_rad + turn};
+}
+
+// Rays of one observation for a robot at `pose`, in the world frame.
+std::vector<RayEnd> RaysOf(const StepPerception::Observation& observation, const Pose2D& pose,
+                           const MapperOptions& options) {
+  const Eigen::Isometry2d T = Eigen::Translation2d(pose.x_m, pose.y_m) * Eigen::Rotation2Dd(pose.yaw_rad);
+  std::vector<RayEnd> rays;
+  if (options.points == MapPoints::kSegments) {
+    const FusedSegments& f = observation.fused;
+    for (size_t i = 0; i < f.range_m.size(); ++i) {
+      if (std::isfinite(f.range_m[i])) rays.push_back({T * RangePointXY(f.origin_xy_m, f.range_m[i], f.bearing_rad[i]), true});
+    }
+    return rays;
+  }
+  for (const ColumnRanges& c : observation.columns) {
+    for (size_t u = 0; u < c.range_m.size(); u += std::max(1, options.column_step)) {
+      if (std::isfinite(c.range_m[u])) rays.push_back({T * RangePointXY(c.origin_xy_m, c.range_m[u], c.bearing_rad[u]), true});
+    }
+  }
+  return rays;
+}
+
+std::vector<Eigen::Vector2d> HitPoints(const std::vector<RayEnd>& rays, const Eigen::Vector2d& origin, double max_range_m) {
+  std::vector<Eigen::Vector2d> points;
+  for (const RayEnd& r : rays) {
+    if (r.hit && (r.end_xy - origin).norm() <= max_range_m) points.push_back(r.end_xy);
+  }
+  return points;
+}
+
+std::string Degrees(double rad) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(2);
+  out << RadToDeg(rad);
+  return out.str();
+}
+
+}  // namespace
+
+MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::string& params_file,
+                  const MapperOptions& options) {
+  const std::vector<ScanStation> stations = GroupScan(dataset, {Head::kDown, Head::kUp});
+  if (options.oracle) {
+    for (const Frame* frame : dataset.FramesOfSet("scan")) {
+      if (!frame->pose_truth) {
+        throw InputError(dataset.PathOf("manifest.json"), "frames", "--oracle needs pose_truth, frame " + frame->id + " has none");
+      }
+    }
+  }
+  const StepPerception perception(params, params_file, options);
+  const RotationEstimator rotation_down(params, Head::kDown, options.rotation);
+  const RotationEstimator rotation_up(params, Head::kUp, options.rotation);
+  RotationOptions phase_options = options.rotation;
+  phase_options.method = RotationMethod::kPhase;
+  const RotationEstimator phase_down(params, Head::kDown, phase_options);
+  const RotationEstimator phase_up(params, Head::kUp, phase_options);
+  std::vector<std::pair<const RotationEstimator*, Head>> estimators = {{&rotation_down, Head::kDown},
+                                                                       {&rotation_up, Head::kUp}};
+  if (options.rotation.method != RotationMethod::kPhase) {
+    estimators.push_back({&phase_down, Head::kDown});
+    estimators.push_back({&phase_up, Head::kUp});
+  }
+  OccupancyGridOptions grid_options = options.grid;
+  grid_options.max_range_m = options.max_range_m;
+  MapResult result{OccupancyGrid(options.cell_m, grid_options), {}, {}};
+  std::vector<Eigen::Vector2d> map_points;  // hits of the stations mapped so far
+  const Eigen::Vector2d camera_xy = CameraToRobot(params.down).translation().head<2>();
+
+  Pose2D station_start;  // station 0 starts at the world origin
+  for (const ScanStation& station : stations) {
+    const int n = static_cast<int>(station.steps.size());
+    // Observe every step and measure every turn (k -> k + 1, and the closing N-1 -> 0).
+    std::vector<cv::Mat> down(n), up(n);
+    std::vector<StepPerception::Observation> observations(n);
+    for (int k = 0; k < n; ++k) {
+      down[k] = LoadFrameImage(dataset, *station.steps[k].down, params);
+      up[k] = LoadFrameImage(dataset, *station.steps[k].up, params);
+      observations[k] = perception.Observe(down[k], up[k]);
+    }
+    StationResult station_result;
+    station_result.station = station.station;
+    std::vector<StepResult> steps(n);
+    std::vector<StepRotation> turns(n);
+    for (int k = 0; k < n; ++k) {
+      const int next = (k + 1) % n;
+      const double commanded = DegToRad(station.steps[next == 0 ? 1 : next].commanded_yaw_deg);
+      StepResult& s = steps[k];
+      s.station = station.station;
+      s.step = k;
+      if (station.steps[k].down->pose_truth) s.truth = station.steps[k].down->pose_truth;
+      if (options.commanded_rotation) {
+        s.rotation_source = "commanded";
+        turns[k] = {commanded, 0.0};
+        continue;
+      }
+      RotationHints hints;
+      hints.predicted_yaw_rad = commanded;
+      // The chosen method on the down pair, then the up pair; then phase
+      // correlation (it needs texture, not corners) on both.
+      for (const auto& [estimator, head] : estimators) {
+        const bool is_down = head == Head::kDown;
+        RotationHints head_hints = hints;
+        head_hints.before_range_m = is_down ? observations[k].down_ranges_m : observations[k].up_ranges_m;
+        const RotationEstimate estimate = estimator->Estimate(is_down ? down[k] : up[k],
+                                                              is_down ? down[next] : up[next], head_hints);
+        if (s.rotation_source.empty() || estimate.ok) {
+          s.rotation = estimate;
+          s.rotation_source = std::string("vision ") + (is_down ? "down " : "up ") +
+                              RotationMethodName(estimator->options().method);
+        }
+        if (estimate.ok) break;
+      }
+      if (s.rotation.ok) {
+        const double spread = std::isfinite(s.rotation.spread_rad) ? s.rotation.spread_rad : 0.0;
+        // Feature methods: the variance of their median; phase correlation: its
+        // measured accuracy (docs/rotation.md: about 0.25 deg).
+        const double variance = s.rotation.inliers > 0 ? std::pow(1.4826 * spread, 2) / s.rotation.inliers
+                                                       : std::pow(DegToRad(0.25), 2);
+        turns[k] = {s.rotation.yaw_rad, std::max(variance, 1e-10)};
+      } else {
+        s.rotation_source = "commanded";
+        ++station_result.rotation_fallbacks;
+        turns[k] = {commanded, DegToRad(3.0) * DegToRad(3.0)};  // a command's error is degrees, not hundredths
+      }
+    }
+    const LoopCorrectedHeadings headings = CorrectLoop(turns);
+    station_result.loop_residual_rad = headings.loop_residual_rad;
+    station_result.turns = headings.turns;
+
+    // Where the station starts: the origin, the truth, or the commanded move refined by scan matching.
+    if (options.oracle) {
+      station_start = PoseFromTruth(*station.steps[0].down->pose_truth);
+    } else if (station.station > 0 && station.commanded_move) {
+      station_start.yaw_rad += DegToRad(station.commanded_move->yaw_deg);
+      station_start.x_m += station.commanded_move->forward_m * std::cos(station_start.yaw_rad);
+      station_start.y_m += station.commanded_move->forward_m * std::sin(station_start.yaw_rad);
+    }
+    station_result.start_commanded = station_start;
+    const auto step_pose = [&](int k) {
+      if (options.oracle) return PoseFromTruth(*station.steps[k].down->pose_truth);
+      return Pose2D{station_start.x_m, station_start.y_m, station_start.yaw_rad + headings.heading_rad[k]};
+    };
+    if (station.station > 0 && options.scan_matching && !options.oracle && !map_points.empty()) {
+      std::vector<Eigen::Vector2d> source;
+      for (int k = 0; k < n; ++k) {
+        const Pose2D pose = step_pose(k);
+        const Eigen::Vector2d origin = Eigen::Vector2d(pose.x_m, pose.y_m) + Eigen::Rotation2Dd(pose.yaw_rad) * camera_xy;
+        for (const Eigen::Vector2d& p : HitPoints(RaysOf(observations[k], pose, options), origin, options.max_range_m)) {
+          source.push_back(p);
+        }
+      }
+      station_result.icp = AlignPoints(source, map_points);
+      if (station_result.icp.ok) station_start = Compose(station_result.icp.transform, station_start);
+    }
+    station_result.start = station_start;
+
+    for (int k = 0; k < n; ++k) {
+      StepResult& s = steps[k];
+      s.pose = step_pose(k);
+      s.segments = observations[k].fused;
+      s.origin_world = Eigen::Vector2d(s.pose.x_m, s.pose.y_m) + Eigen::Rotation2Dd(s.pose.yaw_rad) * camera_xy;
+      s.rays = RaysOf(observations[k], s.pose, options);
+      result.grid.InsertScan(s.origin_world, s.rays);
+      for (const Eigen::Vector2d& p : HitPoints(s.rays, s.origin_world, options.max_range_m)) map_points.push_back(p);
+      result.steps.push_back(std::move(s));
+    }
+    if (options.progress) {
+      std::ostringstream line;
+      line << "station " << station.station << ": " << n << " steps, loop residual "
+           << Degrees(station_result.loop_residual_rad) << " deg, " << station_result.rotation_fallbacks
+           << " turns from commands";
+      if (station.station > 0 && !options.oracle) {
+        line << ", scan matching " << (station_result.icp.ok ? "moved the start by " : "kept the commanded start")
+             << (station_result.icp.ok ? std::to_string(station_result.icp.transform.translation().norm()).substr(0, 5) + " m"
+                                       : std::string());
+      }
+      options.progress(line.str());
+    }
+    result.stations.push_back(station_result);
+    // The closing turn brings the robot back to about its first heading.
+    station_start.yaw_rad += headings.turns * 0.0;
+  }
+  return result;
+}
+
+}  // namespace rovio

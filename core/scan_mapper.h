@@ -1,0 +1,85 @@
+#pragma once
+
+// The lean runtime's whole job: a dataset's 360-degree scans (both heads per
+// step) turned into robot poses and an occupancy grid. Per step the obstacle
+// boundary is found (edges or floor segmentation), turned into ranges (flat
+// floor, head up/down stereo, or fitted curves) and fused; between steps the
+// turn is measured from the images and each station's closed turn is spread
+// over its steps; a later station's start comes from its commanded move,
+// refined by matching its scan against the map built so far.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/dataset.h"
+#include "core/occupancy_grid.h"
+#include "core/robot_params.h"
+#include "core/rotation_estimation.h"
+#include "core/scan_matching.h"
+#include "core/segments.h"
+
+namespace rovio {
+
+enum class ObstacleMethod { kEdges, kFloor };
+enum class RangeModels { kGeometric, kCurves };  // flat floor + stereo, or the fitted curves
+// kHeads: both heads' flat-floor (or ground curve) ranges, without stereo; kPaper
+// and kInverseVariance fuse all three per segment (the points of kColumns still
+// come from each method).
+enum class FusionRule { kDown, kUp, kStereo, kHeads, kPaper, kInverseVariance };
+enum class MapPoints { kColumns, kSegments };
+
+struct MapperOptions {
+  ObstacleMethod obstacles = ObstacleMethod::kEdges;
+  RangeModels models = RangeModels::kGeometric;
+  FusionRule fusion = FusionRule::kHeads;
+  MapPoints points = MapPoints::kColumns;
+  int column_step = 2;          // kColumns: every n-th column becomes a ray
+  int segments = 24;
+  bool commanded_rotation = false;  // true: trust the turn commands, no vision
+  RotationOptions rotation;         // method sift|orb|akaze|phase
+  bool oracle = false;              // poses from pose_truth (evaluation only)
+  bool scan_matching = true;
+  int false_edge_rows = 0;          // down head: edges in this many bottom rows are carpet
+  double max_range_m = 2.5;         // ranges beyond are rays that only clear
+  OccupancyGridOptions grid;
+  double cell_m = 0.05;
+  std::function<void(const std::string&)> progress;  // one line per station; may be empty
+};
+
+struct StepResult {
+  int station = 0;
+  int step = 0;
+  Pose2D pose;                       // robot pose used for this step's rays
+  std::optional<FramePose> truth;    // pose_truth when the dataset has it
+  RotationEstimate rotation;         // from this step's image to the next one's
+  std::string rotation_source;       // "vision down", "vision up", "commanded", "oracle"
+  FusedSegments segments;            // robot frame, from the down camera
+  Eigen::Vector2d origin_world = Eigen::Vector2d::Zero();  // ray origin: the down camera
+  std::vector<RayEnd> rays;          // world frame
+};
+
+struct StationResult {
+  int station = 0;
+  Pose2D start_commanded;  // from the previous station and the commanded move
+  Pose2D start;            // after scan matching
+  IcpResult icp;
+  double loop_residual_rad = 0.0;
+  int turns = 0;
+  int rotation_fallbacks = 0;  // steps whose turn came from the command
+};
+
+struct MapResult {
+  OccupancyGrid grid;
+  std::vector<StationResult> stations;
+  std::vector<StepResult> steps;
+};
+
+// Throws InputError for a missing or unreadable image, an image of another size
+// than the parameters', a scan missing a step or a head, or a parameter file
+// without the curves the chosen models need.
+MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::string& params_file,
+                  const MapperOptions& options);
+
+}  // namespace rovio

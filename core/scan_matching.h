@@ -1,0 +1,41 @@
+#pragma once
+
+// 2D scan matching: aligns the obstacle points of a new station's scan with the
+// map built so far (point-to-point ICP with a shrinking correspondence gate and
+// a closed-form rigid fit), so a station's pose comes from what it sees rather
+// than from the robot's unreliable move commands.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <vector>
+
+namespace rovio {
+
+struct IcpOptions {
+  int max_iterations = 40;
+  double initial_gate_m = 0.5;  // correspondences farther apart are ignored ...
+  double final_gate_m = 0.08;   // ... shrinking to this
+  double converged_m = 1e-4;    // stop when the update moves points less than this
+  double max_correction_m = 0.8;     // refuse corrections larger than this ...
+  double max_correction_rad = 0.5;   // ... or than this turn
+  double min_inlier_fraction = 0.3;  // refuse a fit with fewer inliers
+};
+
+struct IcpResult {
+  Eigen::Isometry2d transform = Eigen::Isometry2d::Identity();  // applied on top of the initial guess
+  double rms_m = 0.0;
+  double inlier_fraction = 0.0;
+  int iterations = 0;
+  bool ok = false;  // false: keep the initial guess (too few points, no overlap, too large a jump)
+};
+
+// Finds T minimising sum |T * source_i - nearest(target)|^2 over inliers.
+// `source` must already be placed by the initial guess.
+IcpResult AlignPoints(const std::vector<Eigen::Vector2d>& source, const std::vector<Eigen::Vector2d>& target,
+                      const IcpOptions& options = {});
+
+// The rigid transform that best maps `from` onto `to` (pairs), by SVD (Kabsch).
+Eigen::Isometry2d FitRigid2D(const std::vector<Eigen::Vector2d>& from, const std::vector<Eigen::Vector2d>& to);
+
+}  // namespace rovio

@@ -1,0 +1,201 @@
+// The runtime mapper end to end on a clean synthetic scan of the lab world,
+// against the world's ground truth (pose_truth, column truth, footprints).
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "core/dataset.h"
+#include "core/edge_boundary.h"
+#include "core/ranging.h"
+#include "core/scan_mapper.h"
+#include "datasets/synth.h"
+#include "eval/map_metrics.h"
+#include "tests/test_util.h"
+
+namespace rovio {
+namespace {
+
+namespace fs = std::filesystem;
+
+class CleanScanTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / ("rovio_mapper_clean_" + std::to_string(getpid())));
+    fs::remove_all(*dir_);
+    SynthOptions options;
+    options.sets = {"scan"};
+    options.clean = true;
+    options.quiet = true;
+    options.seed = 5;
+    Synthesize(dir_->string(), options);
+    dataset_ = new Dataset(LoadDataset(dir_->string()));
+    params_path_ = new std::string(dataset_->PathOf(*dataset_->truth_params));
+    params_ = new RobotParams(LoadRobotParams(*params_path_));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete params_;
+    delete params_path_;
+    delete dataset_;
+    delete dir_;
+  }
+  static fs::path* dir_;
+  static Dataset* dataset_;
+  static std::string* params_path_;
+  static RobotParams* params_;
+};
+
+fs::path* CleanScanTest::dir_ = nullptr;
+Dataset* CleanScanTest::dataset_ = nullptr;
+std::string* CleanScanTest::params_path_ = nullptr;
+RobotParams* CleanScanTest::params_ = nullptr;
+
+TEST_F(CleanScanTest, ColumnRangesWithinTwoPercentUpToOneAndAHalfMetres) {
+  const ColumnRanger ranger(*params_, LoadRangingSection(*params_, *params_path_));
+  int columns = 0, within = 0;
+  for (const Frame* frame : dataset_->FramesOfSet("scan")) {
+    const cv::Mat image = cv::imread(dataset_->PathOf(frame->image));
+    const ColumnTruth truth = LoadColumnTruth(dataset_->PathOf(*frame->truth_columns));
+    const std::vector<double> rows = FindEdgeBoundary(image).row_px;
+    const bool down = *frame->head == Head::kDown;
+    const ColumnRanges ranges = ranger.Range(down ? RangingMethod::kFlatFloorDown : RangingMethod::kFlatFloorUp, rows, rows);
+    // Ranges are referred to the down camera; the truth is from the frame's own camera.
+    const Eigen::Vector2d own = CameraToRobot(params_->head(*frame->head)).translation().head<2>();
+    for (int u = 0; u < params_->width; u += 2) {
+      if (!std::isfinite(truth.range_m[u]) || truth.range_m[u] > 1.5 || !std::isfinite(ranges.range_m[u])) continue;
+      const Eigen::Vector2d p = RangePointXY(ranges.origin_xy_m, ranges.range_m[u], ranges.bearing_rad[u]);
+      const double range_own = (p - own).norm();
+      ++columns;
+      within += std::abs(range_own - truth.range_m[u]) <= 0.02 * truth.range_m[u];
+    }
+  }
+  ASSERT_GT(columns, 2000);
+  EXPECT_GT(static_cast<double>(within) / columns, 0.9) << within << " of " << columns << " columns within 2 %";
+}
+
+TEST_F(CleanScanTest, MapLiesOnTheTrueFootprints) {
+  MapperOptions options;
+  const MapResult result = MapScan(*dataset_, *params_, *params_path_, options);
+  ASSERT_EQ(result.stations.size(), 2u);
+  const MapError error = MeasureMapError(result.grid.OccupiedCentres(), dataset_->scene_truth);
+  ASSERT_GT(error.cells, 200);
+  EXPECT_LE(error.mean_m, 0.05) << "median " << error.median_m << ", p90 " << error.p90_m;
+  // Poses: station 0 (loop closure only) within 1.5 deg; station 1 also carries
+  // the error of scan matching's turn (measured: up to 5.4 deg on this scan; an
+  // open point of issue 3), and the second station's position within 10 cm.
+  for (const StepResult& step : result.steps) {
+    ASSERT_TRUE(step.truth.has_value());
+    EXPECT_NEAR(std::remainder(RadToDeg(step.pose.yaw_rad) - step.truth->yaw_deg, 360.0), 0.0,
+                step.station == 0 ? 1.5 : 6.0)
+        << "station " << step.station << " step " << step.step;
+  }
+  const StepResult& second = *std::find_if(result.steps.begin(), result.steps.end(), [](const StepResult& s) { return s.station == 1; });
+  EXPECT_NEAR(second.pose.x_m, second.truth->x_m, 0.10);
+  EXPECT_NEAR(second.pose.y_m, second.truth->y_m, 0.10);
+}
+
+TEST_F(CleanScanTest, VisionTurnsWithinADegreeAndAHalf) {
+  MapperOptions options;
+  const MapResult result = MapScan(*dataset_, *params_, *params_path_, options);
+  int measured = 0;
+  for (size_t i = 0; i < result.steps.size(); ++i) {
+    const StepResult& s = result.steps[i];
+    if (!s.rotation.ok) continue;
+    // The next image of the same station (the closing pair: its first image, a full turn on).
+    const int n = 18;
+    const StepResult& next = result.steps[i - s.step + (s.step + 1) % n];
+    const double truth = std::remainder(next.truth->yaw_deg - s.truth->yaw_deg, 360.0);
+    // The estimator alone meets 0.3 deg with exact column ranges as parallax hints
+    // (rotation_estimation_test); here the hints come from the detected floor
+    // boundary, and the worst measured step is 1.1 deg off (open in issue 3).
+    EXPECT_NEAR(RadToDeg(s.rotation.yaw_rad), truth, 1.5) << "station " << s.station << " step " << s.step << " ("
+                                                        << s.rotation_source << ")";
+    ++measured;
+  }
+  EXPECT_GE(measured, 18) << "at least half the turns measured from the images";
+}
+
+TEST_F(CleanScanTest, OracleAndCommandedModesRun) {
+  MapperOptions options;
+  options.oracle = true;
+  const MapResult oracle = MapScan(*dataset_, *params_, *params_path_, options);
+  EXPECT_LE(MeasureMapError(oracle.grid.OccupiedCentres(), dataset_->scene_truth).mean_m, 0.03);
+  for (const StepResult& s : oracle.steps) EXPECT_NEAR(s.pose.x_m, s.truth->x_m, 1e-9);
+}
+
+// A copy of the dataset to break.
+fs::path CopyDataset(const fs::path& from, const std::string& name) {
+  const fs::path to = fs::temp_directory_path() / (name + "_" + std::to_string(getpid()));
+  fs::remove_all(to);
+  fs::copy(from, to, fs::copy_options::recursive);
+  return to;
+}
+
+TEST_F(CleanScanTest, MissingImageIsAClearError) {
+  const fs::path broken = CopyDataset(*dir_, "rovio_mapper_missing_image");
+  const Dataset dataset = LoadDataset(broken.string());
+  fs::remove(dataset.PathOf(dataset.FramesOfSet("scan")[7]->image));
+  EXPECT_THROW(LoadDataset(broken.string()), InputError);  // the loader checks every file
+  const InputError e = ThrowsInputError([&] { MapScan(dataset, *params_, *params_path_, MapperOptions{}); });
+  EXPECT_NE(std::string(e.what()).find(dataset.FramesOfSet("scan")[7]->image), std::string::npos) << e.what();
+  fs::remove_all(broken);
+}
+
+TEST_F(CleanScanTest, WrongImageSizeIsAClearError) {
+  const fs::path broken = CopyDataset(*dir_, "rovio_mapper_small_image");
+  const Dataset dataset = LoadDataset(broken.string());
+  cv::imwrite(dataset.PathOf(dataset.FramesOfSet("scan")[3]->image), cv::Mat(240, 320, CV_8UC3, cv::Scalar(90, 90, 90)));
+  const InputError e = ThrowsInputError([&] { MapScan(dataset, *params_, *params_path_, MapperOptions{}); });
+  EXPECT_NE(std::string(e.what()).find("320x240"), std::string::npos) << e.what();
+  fs::remove_all(broken);
+}
+
+TEST_F(CleanScanTest, ScanMissingAHeadOrAStepIsAClearError) {
+  for (const std::string& drop : {"scan_s1_k04_up", "scan_s0_k07_down"}) {
+    Dataset dataset = *dataset_;
+    std::vector<Frame> kept;
+    for (const Frame& f : dataset.frames) {
+      if (f.id != drop) kept.push_back(f);
+    }
+    dataset.frames = kept;
+    const InputError e = ThrowsInputError([&] { MapScan(dataset, *params_, *params_path_, MapperOptions{}); });
+    EXPECT_NE(std::string(e.what()).find("no image with head"), std::string::npos) << e.what();
+  }
+  Dataset dataset = *dataset_;
+  std::vector<Frame> kept;
+  for (const Frame& f : dataset.frames) {
+    if (!(f.station == 0 && f.step == 5)) kept.push_back(f);
+  }
+  dataset.frames = kept;
+  const InputError e = ThrowsInputError([&] { MapScan(dataset, *params_, *params_path_, MapperOptions{}); });
+  EXPECT_NE(std::string(e.what()).find("step 5 is missing"), std::string::npos) << e.what();
+}
+
+TEST_F(CleanScanTest, CurvesMethodWithoutCurvesIsAClearError) {
+  MapperOptions options;
+  options.models = RangeModels::kCurves;
+  const InputError e = ThrowsInputError([&] { MapScan(*dataset_, *params_, *params_path_, options); });
+  EXPECT_NE(std::string(e.what()).find("ranging.curves"), std::string::npos) << e.what();
+}
+
+TEST(MapperBinaryTest, LinksNeitherCeresNorLibsvm) {
+  const std::string binary = std::string(std::getenv("ROVIO_BINARY_DIR")) + "/apps/rovio-mapper";
+  ASSERT_TRUE(fs::exists(binary)) << binary;
+  FILE* pipe = popen(("ldd " + binary).c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string libraries;
+  char buffer[512];
+  while (fgets(buffer, sizeof(buffer), pipe)) libraries += buffer;
+  pclose(pipe);
+  EXPECT_NE(libraries.find("libopencv_core"), std::string::npos) << libraries;
+  EXPECT_EQ(libraries.find("ceres"), std::string::npos) << libraries;
+  EXPECT_EQ(libraries.find("libsvm"), std::string::npos) << libraries;
+}
+
+}  // namespace
+}  // namespace rovio

@@ -1,0 +1,105 @@
+// Loop closure of a 360-degree scan and 2D scan matching, against hand-made cases.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/camera_model.h"
+#include "core/scan_matching.h"
+#include "core/scan_poses.h"
+
+namespace rovio {
+namespace {
+
+TEST(CorrectLoopTest, SpreadsTheResidualSoTheTurnCloses) {
+  // 18 steps of 20 deg measured 0.1 deg too large each: 1.8 deg too much in all.
+  std::vector<StepRotation> steps(18, StepRotation{DegToRad(20.1), 0.0});
+  const LoopCorrectedHeadings out = CorrectLoop(steps);
+  EXPECT_EQ(out.turns, 1);
+  EXPECT_NEAR(RadToDeg(out.loop_residual_rad), 1.8, 1e-9);
+  for (int k = 0; k < 18; ++k) EXPECT_NEAR(RadToDeg(out.heading_rad[k]), 20.0 * k, 1e-9) << k;
+}
+
+TEST(CorrectLoopTest, WeighsTheResidualByVariance) {
+  // One noisy step took the whole error: with variances it takes most of the correction.
+  std::vector<StepRotation> steps(4, StepRotation{DegToRad(90.0), 1e-6});
+  steps[2] = StepRotation{DegToRad(94.0), 99e-6};  // 99 times the variance of the others
+  const LoopCorrectedHeadings out = CorrectLoop(steps);
+  EXPECT_NEAR(RadToDeg(out.loop_residual_rad), 4.0, 1e-9);
+  // Shares: 1/102 for the good steps, 99/102 for the noisy one (worked by hand).
+  const double good = 90.0 - 4.0 / 102.0;
+  EXPECT_NEAR(RadToDeg(out.heading_rad[1]), good, 1e-9);
+  EXPECT_NEAR(RadToDeg(out.heading_rad[2]), 2 * good, 1e-9);
+  EXPECT_NEAR(RadToDeg(out.heading_rad[3]), 2 * good + 94.0 - 4.0 * 99.0 / 102.0, 1e-9);
+}
+
+TEST(CorrectLoopTest, LostTurnStaysLost) {
+  // A lost command: the robot did not turn and the images say 0; the rest still closes.
+  std::vector<StepRotation> steps(19, StepRotation{DegToRad(20.0), 0.0});
+  steps[5].yaw_rad = 0.0;
+  const LoopCorrectedHeadings out = CorrectLoop(steps);
+  EXPECT_EQ(out.turns, 1);
+  EXPECT_NEAR(out.loop_residual_rad, 0.0, 1e-12);
+  EXPECT_NEAR(out.heading_rad[6], out.heading_rad[5], 1e-12);
+}
+
+TEST(CorrectLoopTest, RefusesTooFewSteps) { EXPECT_THROW(CorrectLoop({StepRotation{}}), InputError); }
+
+std::vector<Eigen::Vector2d> RoomOutline() {
+  // An L-shaped room outline sampled every 2 cm: no symmetry for ICP to slide along.
+  std::vector<Eigen::Vector2d> points;
+  const auto segment = [&](Eigen::Vector2d a, Eigen::Vector2d b) {
+    const int n = static_cast<int>((b - a).norm() / 0.02);
+    for (int i = 0; i < n; ++i) points.push_back(a + (b - a) * (double(i) / n));
+  };
+  segment({-1, -1}, {3, -1});
+  segment({3, -1}, {3, 1});
+  segment({3, 1}, {1, 1});
+  segment({1, 1}, {1, 2});
+  segment({1, 2}, {-1, 2});
+  segment({-1, 2}, {-1, -1});
+  return points;
+}
+
+TEST(AlignPointsTest, RecoversAKnownOffset) {
+  const std::vector<Eigen::Vector2d> target = RoomOutline();
+  Eigen::Isometry2d truth = Eigen::Isometry2d::Identity();
+  truth.linear() = Eigen::Rotation2Dd(DegToRad(4.0)).toRotationMatrix();
+  truth.translation() = Eigen::Vector2d(0.15, -0.08);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  std::vector<Eigen::Vector2d> source;
+  for (size_t i = 0; i < target.size(); i += 2) {
+    // A partial view (x < 2 m), displaced by the inverse of `truth`, with noise.
+    if (target[i].x() > 2.0) continue;
+    source.push_back(truth.inverse() * target[i] + Eigen::Vector2d(noise(rng), noise(rng)));
+  }
+  const IcpResult result = AlignPoints(source, target);
+  ASSERT_TRUE(result.ok);
+  EXPECT_NEAR(result.transform.translation().x(), 0.15, 0.005);
+  EXPECT_NEAR(result.transform.translation().y(), -0.08, 0.005);
+  EXPECT_NEAR(RadToDeg(std::atan2(result.transform.linear()(1, 0), result.transform.linear()(0, 0))), 4.0, 0.2);
+  EXPECT_LT(result.rms_m, 0.012);
+}
+
+TEST(AlignPointsTest, RefusesWhenThereIsNoOverlap) {
+  const std::vector<Eigen::Vector2d> target = RoomOutline();
+  std::vector<Eigen::Vector2d> source;
+  for (const auto& p : target) source.push_back(p + Eigen::Vector2d(20.0, 0.0));
+  EXPECT_FALSE(AlignPoints(source, target).ok);
+}
+
+TEST(FitRigid2DTest, ExactForNoiseFreePairs) {
+  Eigen::Isometry2d truth = Eigen::Isometry2d::Identity();
+  truth.linear() = Eigen::Rotation2Dd(DegToRad(-30.0)).toRotationMatrix();
+  truth.translation() = Eigen::Vector2d(1.0, 2.0);
+  const std::vector<Eigen::Vector2d> from = {{0, 0}, {1, 0}, {0, 2}, {3, 1}};
+  std::vector<Eigen::Vector2d> to;
+  for (const auto& p : from) to.push_back(truth * p);
+  const Eigen::Isometry2d fit = FitRigid2D(from, to);
+  EXPECT_TRUE(fit.matrix().isApprox(truth.matrix(), 1e-12));
+}
+
+}  // namespace
+}  // namespace rovio
