@@ -309,10 +309,37 @@ double Wrap01(double x) { return x - std::floor(x); }
 
 }  // namespace
 
+namespace {
+
+// The materials the floor, the shapes and their tags use.
+std::vector<bool> UsedMaterials(const Scene& scene) {
+  std::vector<bool> used(scene.materials.size(), false);
+  used[scene.floor_material] = true;
+  for (const Shape& shape : scene.shapes) {
+    used[shape.material] = true;
+    for (const Decal& decal : shape.decals) used[decal.material] = true;
+  }
+  return used;
+}
+
+bool MissesTextures(const Scene& scene) {
+  const std::vector<bool> used = UsedMaterials(scene);
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    const Material& m = scene.materials[i];
+    if (used[i] && !m.map && m.texture != "plain" && !m.is_chessboard) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 void PrepareSceneTextures(Scene& scene, uint64_t seed) {
+  // Only the materials the scene uses: the built-in library merged into every
+  // scene would otherwise cost most of a small scene's set-up.
+  const std::vector<bool> used = UsedMaterials(scene);
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     Material& m = scene.materials[i];
-    if (!m.map) m.map = Texture::Generate(m, SplitMix64(seed ^ std::hash<std::string>{}(m.name)));
+    if (used[i] && !m.map) m.map = Texture::Generate(m, SplitMix64(seed ^ std::hash<std::string>{}(m.name)));
   }
   for (size_t i = 0; i < scene.shapes.size(); ++i) {
     const uint64_t h = SplitMix64(seed * 1315423911ull + i);
@@ -322,12 +349,7 @@ void PrepareSceneTextures(Scene& scene, uint64_t seed) {
 }
 
 Renderer::Renderer(Scene scene) : scene_(std::move(scene)) {
-  for (const Material& m : scene_.materials) {
-    if (!m.map && m.texture != "plain" && !m.is_chessboard) {
-      PrepareSceneTextures(scene_, 0);
-      break;
-    }
-  }
+  if (MissesTextures(scene_)) PrepareSceneTextures(scene_, 0);
   for (const Shape& s : scene_.shapes) {
     footprints_.push_back(ShapeFootprint(s));  // convex; contains the shape
     geometry_.push_back(GeometryOf(s));

@@ -44,8 +44,9 @@ struct RenderedFrame {
   ColumnTruth truth;
 };
 
-// Makes the procedural textures of every material of `scene` (deterministic in
-// `seed`) and gives each shape its own texture offset.
+// Makes the procedural textures of the materials `scene` uses (deterministic in
+// `seed`; each material's from its own name) and gives each shape its own
+// texture offset.
 void PrepareSceneTextures(Scene& scene, uint64_t seed);
 
 class Renderer {

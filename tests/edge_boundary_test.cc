@@ -13,6 +13,7 @@
 #include "datasets/renderer.h"
 #include "datasets/scene.h"
 #include "datasets/synth.h"
+#include "tests/render_test_util.h"
 #include "tests/test_util.h"
 
 namespace rovio {
@@ -170,54 +171,6 @@ TEST(EdgeBoundary, BadInputThrows) {
 // ---------------------------------------------------------------------------
 // Rendered frames.
 
-// Gives procedural textures only to the materials the scene uses: the built-in
-// library merged into every scene would otherwise cost most of a test's time.
-void PrepareUsedTextures(Scene& scene, uint64_t seed) {
-  std::vector<bool> used(scene.materials.size(), false);
-  used[scene.floor_material] = true;
-  for (const Shape& shape : scene.shapes) {
-    used[shape.material] = true;
-    for (const Decal& decal : shape.decals) used[decal.material] = true;
-  }
-  for (size_t i = 0; i < used.size(); ++i) {
-    if (!used[i]) scene.materials[i].texture = "plain";
-  }
-  PrepareSceneTextures(scene, seed);
-}
-
-RobotParams CleanRobot(const std::string& name) {
-  RobotParams robot = LoadRobot(name);
-  robot.camera.distortion = {0, 0, 0, 0, 0};
-  return robot;
-}
-
-RenderOptions CleanRender() {
-  RenderOptions options;
-  options.supersample = 2;
-  options.sensor_effects = false;
-  return options;
-}
-
-// Plain grey floor, a plain white face square to the robot at x = face_x,
-// wider than the view, no shadows: its base is a clean step in the image.
-Scene FaceScene(double face_x) {
-  Json json = {
-      {"format", "rovio-scene"},
-      {"version", 1},
-      {"name", "face"},
-      {"materials",
-       {{"grey", {{"texture", "plain"}, {"colors", {{0.3, 0.3, 0.3}}}}},
-        {"white", {{"texture", "plain"}, {"colors", {{0.95, 0.95, 0.95}}}}}}},
-      {"floor", {{"material", "grey"}}},
-      {"lighting", {{"contact_shadow", 0.0}, {"under_shadow", 0.0}}},
-      {"objects",
-       {{{"type", "room"}, {"x_m", {-2.0, 8.0}}, {"y_m", {-5.0, 5.0}}, {"material", "grey"}},
-        {{"type", "box"}, {"center", {face_x + 0.05, 0.0}}, {"size_m", {0.1, 6.0, 1.5}}, {"material", "white"}}}}};
-  Scene scene = SceneFromJson(json, "test:face");
-  PrepareUsedTextures(scene, 5);
-  return scene;
-}
-
 // Worked by hand: the floor point d ahead of and h below the camera is seen at
 // depression atan(h / d); a camera pitched down by p puts it at row
 // cy + fy * tan(atan(h / d) - p).
@@ -242,9 +195,9 @@ TEST_P(FacePairTest, EachHeadAndThePairFindTheFaceBase) {
   const PairCase c = GetParam();
   const RobotParams robot = CleanRobot(c.robot);
   const double face_x = robot.down.forward_m + c.distance_m;
-  const Renderer renderer(FaceScene(face_x));
-  const RenderedFrame down = renderer.Render(robot, Head::kDown, Pose2D{}, FrameLight{}, CleanRender(), 1);
-  const RenderedFrame up = renderer.Render(robot, Head::kUp, Pose2D{}, FrameLight{}, CleanRender(), 1);
+  const Renderer renderer(PlainFaceScene(face_x));
+  const RenderedFrame down = renderer.Render(robot, Head::kDown, Pose2D{}, FrameLight{}, CleanRenderOptions(), 1);
+  const RenderedFrame up = renderer.Render(robot, Head::kUp, Pose2D{}, FrameLight{}, CleanRenderOptions(), 1);
   const double expected_down = ExpectedRow(robot, Head::kDown, c.distance_m);
   const double expected_up = ExpectedRow(robot, Head::kUp, face_x - robot.up.forward_m);
   const int width = robot.width;
@@ -300,11 +253,11 @@ TEST(LabWorld, LowestEdgesFollowColumnTruth) {
   // threshold. The down head's cut-off ignores floor closer than about 0.6 m
   // (rows below 229, 250 from the bottom), where a bold carpet shows edges.
   Scene scene = LoadWorld("lab");
-  PrepareUsedTextures(scene, 1);
+  PrepareSceneTextures(scene, 1);
   const Renderer renderer(scene);
   const RobotParams robot = CleanRobot("rovio-a");
   for (Head head : {Head::kUp, Head::kDown}) {
-    const RenderedFrame frame = renderer.Render(robot, head, Pose2D{}, FrameLight{}, CleanRender(), 1);
+    const RenderedFrame frame = renderer.Render(robot, head, Pose2D{}, FrameLight{}, CleanRenderOptions(), 1);
     EdgeBoundaryOptions options;
     options.ignore_bottom_rows = head == Head::kDown ? 250 : 0;
     const EdgeBoundary edges = FindEdgeBoundary(frame.image, options);

@@ -13,6 +13,7 @@
 #include "datasets/renderer.h"
 #include "datasets/scene.h"
 #include "datasets/synth.h"
+#include "tests/render_test_util.h"
 #include "tests/test_util.h"
 
 namespace rovio {
@@ -181,34 +182,6 @@ TEST(SegmentFloor, BadInputThrows) {
 // ---------------------------------------------------------------------------
 // Rendered frames.
 
-// Gives procedural textures only to the materials the scene uses: the built-in
-// library merged into every scene would otherwise cost most of a test's time.
-void PrepareUsedTextures(Scene& scene, uint64_t seed) {
-  std::vector<bool> used(scene.materials.size(), false);
-  used[scene.floor_material] = true;
-  for (const Shape& shape : scene.shapes) {
-    used[shape.material] = true;
-    for (const Decal& decal : shape.decals) used[decal.material] = true;
-  }
-  for (size_t i = 0; i < used.size(); ++i) {
-    if (!used[i]) scene.materials[i].texture = "plain";
-  }
-  PrepareSceneTextures(scene, seed);
-}
-
-RobotParams CleanRobot(const std::string& name) {
-  RobotParams robot = LoadRobot(name);
-  robot.camera.distortion = {0, 0, 0, 0, 0};
-  return robot;
-}
-
-RenderOptions CleanRender() {
-  RenderOptions options;
-  options.supersample = 2;
-  options.sensor_effects = false;
-  return options;
-}
-
 // A floor of `floor_material` and a white face square to the robot, its front
 // at x = face_x, wider than the view; `contact_shadow` darkens its base.
 Scene FaceScene(const std::string& floor_material, double face_x, double contact_shadow) {
@@ -225,7 +198,7 @@ Scene FaceScene(const std::string& floor_material, double face_x, double contact
        {{{"type", "room"}, {"x_m", {-2.0, 8.0}}, {"y_m", {-5.0, 5.0}}, {"material", "grey"}},
         {{"type", "box"}, {"center", {face_x + 0.05, 0.0}}, {"size_m", {0.1, 6.0, 1.5}}, {"material", "white"}}}}};
   Scene scene = SceneFromJson(json, "test:face");
-  PrepareUsedTextures(scene, 5);
+  PrepareSceneTextures(scene, 5);
   return scene;
 }
 
@@ -254,12 +227,12 @@ TEST_P(FaceBoundaryTest, BothMethodsFindTheFaceBaseOnPlainAndCarpetFloors) {
   // sample's few grey levels, so the vignetting's darkening away from the
   // bottom centre would end the floor early. The robust variant also on the
   // patterned carpet, vignetted, with the contact shadow at the base.
-  RenderOptions unvignetted = CleanRender();
+  RenderOptions unvignetted = CleanRenderOptions();
   unvignetted.vignetting = 0.0;
   const RenderedFrame plain = Renderer(FaceScene("grey", face_x, 0.0))
                                   .Render(robot, c.head, Pose2D{}, FrameLight{}, unvignetted, 1);
   const RenderedFrame carpet = Renderer(FaceScene("carpet", face_x, 0.45))
-                                   .Render(robot, c.head, Pose2D{}, FrameLight{}, CleanRender(), 1);
+                                   .Render(robot, c.head, Pose2D{}, FrameLight{}, CleanRenderOptions(), 1);
   struct Method {
     const char* name;
     FloorSegmentationOptions options;
@@ -309,11 +282,11 @@ TEST(LabWorld, BoundaryFollowsColumnTruth) {
   // The second paper's lab, its carpet, contact shadows at every obstacle base,
   // desk and chair: the robot at the origin looking at the desk.
   Scene scene = LoadWorld("lab");
-  PrepareUsedTextures(scene, 1);
+  PrepareSceneTextures(scene, 1);
   const Renderer renderer(scene);
   const RobotParams clean_robot = CleanRobot("rovio-a");
   for (Head head : {Head::kDown, Head::kUp}) {
-    const RenderedFrame frame = renderer.Render(clean_robot, head, Pose2D{}, FrameLight{}, CleanRender(), 1);
+    const RenderedFrame frame = renderer.Render(clean_robot, head, Pose2D{}, FrameLight{}, CleanRenderOptions(), 1);
     const FloorBoundary robust = SegmentFloor(frame.image, RobustFloorSegmentation());
     int count = 0;
     EXPECT_LE(MedianAbsDifference(robust.row_px, frame.truth.row_px, &count), 1.0) << HeadName(head);

@@ -14,6 +14,7 @@
 #include "datasets/renderer.h"
 #include "datasets/scene.h"
 #include "datasets/synth.h"
+#include "tests/render_test_util.h"
 #include "tests/test_util.h"
 
 namespace rovio {
@@ -40,13 +41,6 @@ RobotParams RobotWithLens(const std::string& name, bool distortion) {
   RobotParams robot = LoadRobot(name);
   if (!distortion) robot.camera.distortion = {0, 0, 0, 0, 0};
   return robot;
-}
-
-RenderOptions CleanOptions() {
-  RenderOptions options;
-  options.supersample = 2;
-  options.sensor_effects = false;
-  return options;
 }
 
 // ---------------------------------------------------------------------------
@@ -170,7 +164,7 @@ TEST_P(LabColumnTruthTest, RangesAndBearingsMatchTheTruth) {
   // Facing the foam panel and the -x wall, the -y wall past the trash can, and
   // the +y wall behind boxes and the paper tube: obstacles within 1.5 m in most columns.
   for (const Pose2D& pose : {Pose2D{0.0, 0.0, 3.0}, Pose2D{0.6, -0.8, -1.7}, Pose2D{2.6, 0.6, 1.4}}) {
-    const RenderedFrame frame = PlainLab().Render(robot, c.head, pose, FrameLight{}, CleanOptions(), 1);
+    const RenderedFrame frame = PlainLab().Render(robot, c.head, pose, FrameLight{}, CleanRenderOptions(), 1);
     const ColumnTruth& truth = frame.truth;
     const std::vector<double> ranges = ranging.ColumnRangesM(truth.row_px);
     const std::vector<double> bearings = bearing.ColumnBearingsRad(truth.row_px);
@@ -254,23 +248,8 @@ TEST(StereoTest, PitchedHeadsWithForwardOffsetsTriangulateByHand) {
   EXPECT_TRUE(std::isnan(stereo.Triangulate(cx, 300.0, cx, 250.0).range_m));
 }
 
-// A plain face square ahead at x = face_x, as in render_geometry_test, in a room
-// kept small (the renderer's set-up time grows with the floor area).
-Scene FaceScene(double face_x) {
-  Json json = {
-      {"format", "rovio-scene"},
-      {"version", 1},
-      {"name", "face"},
-      {"materials",
-       {{"grey", {{"texture", "plain"}, {"colors", {{0.3, 0.3, 0.3}}}}},
-        {"white", {{"texture", "plain"}, {"colors", {{0.95, 0.95, 0.95}}}}}}},
-      {"floor", {{"material", "grey"}}},
-      {"lighting", {{"contact_shadow", 0.0}, {"under_shadow", 0.0}}},
-      {"objects",
-       {{{"type", "room"}, {"x_m", {-0.3, face_x + 0.3}}, {"y_m", {-1.2, 1.2}}, {"material", "grey"}},
-        {{"type", "box"}, {"center", {face_x + 0.05, 0.0}}, {"size_m", {0.1, 1.8, 1.5}}, {"material", "white"}}}}};
-  return SceneFromJson(json, "test:face");
-}
+// The face scene in a room kept small (the renderer's set-up grows with the floor area).
+Scene SmallFaceScene(double face_x) { return PlainFaceScene(face_x, 1.8, -0.3, face_x + 0.3, 1.2); }
 
 struct FaceCase {
   const char* robot;
@@ -285,8 +264,8 @@ TEST_P(StereoFaceTest, BoxFaceBaseFromBothHeadsColumnTruth) {
   // The face is `distance_m` ahead of the down camera; its base is on the floor.
   // The column truth traces pixel-centre rays whatever the supersampling, so one
   // sample per pixel (a quarter of the ray-map work) gives the same truth.
-  const Renderer renderer(FaceScene(robot.down.forward_m + c.distance_m));
-  RenderOptions options = CleanOptions();
+  const Renderer renderer(SmallFaceScene(robot.down.forward_m + c.distance_m));
+  RenderOptions options = CleanRenderOptions();
   options.supersample = 1;
   const ColumnTruth down = renderer.Render(robot, Head::kDown, Pose2D{}, {}, options, 1).truth;
   const ColumnTruth up = renderer.Render(robot, Head::kUp, Pose2D{}, {}, options, 1).truth;
@@ -470,7 +449,7 @@ TEST(CurveTest, CurvesGiveForwardDistanceStretchedByBearing) {
 
 TEST(ColumnRangerTest, UpHeadRangesAreReferredToTheDownCamera) {
   const RobotParams robot = RobotWithLens("rovio-a", true);
-  const ColumnTruth up = PlainLab().Render(robot, Head::kUp, Pose2D{0.0, 0.0, 3.0}, {}, CleanOptions(), 1).truth;
+  const ColumnTruth up = PlainLab().Render(robot, Head::kUp, Pose2D{0.0, 0.0, 3.0}, {}, CleanRenderOptions(), 1).truth;
   const ColumnRanges columns = ColumnRanger(robot, RangingSection{}).Range(RangingMethod::kFlatFloorUp, {}, up.row_px);
   EXPECT_EQ(columns.origin_xy_m, Eigen::Vector2d(robot.down.forward_m, robot.down.lateral_m));
   int checked = 0;

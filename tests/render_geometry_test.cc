@@ -10,35 +10,12 @@
 #include "datasets/renderer.h"
 #include "datasets/scene.h"
 #include "datasets/synth.h"
+#include "tests/render_test_util.h"
 
 namespace rovio {
 namespace {
 
 constexpr double kDegree = 3.14159265358979323846 / 180.0;
-
-// Plain grey floor, a plain white face square to the robot at x = face_x, no
-// shadows: the face's base is a clean step edge in the image.
-Scene FaceScene(double face_x) {
-  Json json = {
-      {"format", "rovio-scene"},
-      {"version", 1},
-      {"name", "face"},
-      {"materials",
-       {{"grey", {{"texture", "plain"}, {"colors", {{0.3, 0.3, 0.3}}}}},
-        {"white", {{"texture", "plain"}, {"colors", {{0.95, 0.95, 0.95}}}}}}},
-      {"floor", {{"material", "grey"}}},
-      {"lighting", {{"contact_shadow", 0.0}, {"under_shadow", 0.0}}},
-      {"objects",
-       {{{"type", "room"}, {"x_m", {-2.0, 8.0}}, {"y_m", {-5.0, 5.0}}, {"material", "grey"}},
-        {{"type", "box"}, {"center", {face_x + 0.05, 0.0}}, {"size_m", {0.1, 3.0, 1.5}}, {"material", "white"}}}}};
-  return SceneFromJson(json, "test:face");
-}
-
-RobotParams CleanRobot(const std::string& name) {
-  RobotParams robot = LoadRobot(name);
-  robot.camera.distortion = {0, 0, 0, 0, 0};
-  return robot;
-}
 
 cv::Mat1f Grey(const cv::Mat& bgr) {
   cv::Mat grey;
@@ -90,7 +67,7 @@ TEST_P(FaceBaseRowTest, BaseOfFaceSitsOnFlatFloorRow) {
   const FaceCase c = GetParam();
   const RobotParams robot = CleanRobot(c.robot);
   const HeadPose& head = robot.head(c.head);
-  Renderer renderer(FaceScene(head.forward_m + c.distance_m));
+  Renderer renderer(PlainFaceScene(head.forward_m + c.distance_m, 3.0));
   const RenderedFrame frame = renderer.Render(robot, c.head, Pose2D{}, FrameLight{}, ExactOptions(), 1);
   // Worked by hand: the floor point d ahead and h below the camera is depressed
   // by atan(h / d); the row at depression a is cy + fy * tan(a - pitch).
