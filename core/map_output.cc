@@ -45,13 +45,12 @@ cv::Mat DrawMap(const MapResult& result, const Json& scene_truth, int pixels_per
     }
   }
   cv::addWeighted(rays, 0.35, image, 0.65, 0.0, image);
-  const int shift = 0;
   if (scene_truth.is_object() && scene_truth.contains("obstacles")) {
     for (const Json& o : scene_truth["obstacles"]) {
       if (!o.value("touches_floor", true)) continue;
       std::vector<cv::Point> polygon;
       for (const Json& p : o["footprint"]) polygon.push_back(to_pixel({p[0].get<double>(), p[1].get<double>()}));
-      cv::polylines(image, polygon, true, cv::Scalar(40, 170, 40), 1, cv::LINE_AA, shift);
+      cv::polylines(image, polygon, true, cv::Scalar(40, 170, 40), 1, cv::LINE_AA);
     }
   }
   for (const StepResult& s : result.steps) {

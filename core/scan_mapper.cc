@@ -3,6 +3,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 #include "core/edge_boundary.h"
@@ -309,15 +310,19 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
            << Degrees(station_result.loop_residual_rad) << " deg, " << station_result.rotation_fallbacks
            << " turns from commands";
       if (station.station > 0 && !options.oracle) {
-        line << ", scan matching " << (station_result.icp.ok ? "moved the start by " : "kept the commanded start")
-             << (station_result.icp.ok ? std::to_string(station_result.icp.transform.translation().norm()).substr(0, 5) + " m"
-                                       : std::string());
+        line << ", scan matching ";
+        if (station_result.icp.ok) {
+          line << "moved the start by " << std::fixed << std::setprecision(3)
+               << station_result.icp.transform.translation().norm() << " m";
+        } else {
+          line << "kept the commanded start";
+        }
       }
       options.progress(line.str());
     }
+    // The closing turn brings the robot back to about this station's first
+    // heading, so the next station's move starts from station_start.
     result.stations.push_back(station_result);
-    // The closing turn brings the robot back to about its first heading.
-    station_start.yaw_rad += headings.turns * 0.0;
   }
   return result;
 }

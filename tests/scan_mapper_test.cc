@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "core/dataset.h"
 #include "core/edge_boundary.h"
@@ -195,6 +197,42 @@ TEST(MapperBinaryTest, LinksNeitherCeresNorLibsvm) {
   EXPECT_NE(libraries.find("libopencv_core"), std::string::npos) << libraries;
   EXPECT_EQ(libraries.find("ceres"), std::string::npos) << libraries;
   EXPECT_EQ(libraries.find("libsvm"), std::string::npos) << libraries;
+}
+
+}  // namespace
+}  // namespace rovio
+
+namespace rovio {
+namespace {
+
+// Runs a command; returns its exit code and what it printed on stderr.
+std::pair<int, std::string> RunCommand(const std::string& command) {
+  const fs::path err = fs::temp_directory_path() / ("rovio_mapper_stderr_" + std::to_string(getpid()));
+  const int status = std::system((command + " 2> " + err.string() + " > /dev/null").c_str());
+  std::ifstream in(err);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  fs::remove(err);
+  return {WEXITSTATUS(status), text};
+}
+
+TEST(MapperBinaryTest, BadInputIsOneLineExitTwoAndNoOutput) {
+  const std::string binary = std::string(std::getenv("ROVIO_BINARY_DIR")) + "/apps/rovio-mapper";
+  const fs::path out = fs::temp_directory_path() / ("rovio_mapper_bad_out_" + std::to_string(getpid()));
+  fs::remove_all(out);
+  const auto [help_code, help] = RunCommand(binary + " --help");
+  EXPECT_EQ(help_code, 0);
+  const std::vector<std::string> bad = {
+      binary + " --params /nonexistent/p.json --scan /nonexistent --out " + out.string(),
+      binary + " --scan /nonexistent --out " + out.string(),
+      binary + " --params /nonexistent/p.json --scan /nonexistent --out " + out.string() + " --rotation magic",
+      binary + " plan --map /nonexistent/map.yaml --from 0,0 --to 1,1",
+      binary + " plan --map /nonexistent/map.yaml --from '0;0' --to 1,1"};
+  for (const std::string& command : bad) {
+    const auto [code, err] = RunCommand(command);
+    EXPECT_EQ(code, 2) << command;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << command << ": " << err;
+    EXPECT_FALSE(fs::exists(out)) << command;
+  }
 }
 
 }  // namespace
