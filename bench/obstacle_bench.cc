@@ -12,6 +12,7 @@
 #include <chrono>
 #include <functional>
 
+#include "bench/bench_util.h"
 #include "core/edge_boundary.h"
 #include "core/floor_segmentation.h"
 #include "datasets/renderer.h"
@@ -51,16 +52,9 @@ void Baseline(const cv::Mat& image) {
   benchmark::DoNotOptimize(edges.data);
 }
 
-double SecondsPerCall(const std::function<void()>& call, int calls) {
-  call();  // warm up (allocations, OpenCV's lazily built tables)
-  const auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < calls; ++i) call();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / calls;
-}
-
 // Seconds per image of the baseline, measured once in this run.
 double BaselineSeconds() {
-  static const double seconds = SecondsPerCall([] { Baseline(SharedFrames().down); }, 300);
+  static const double seconds = rovio::SecondsPerCall([] { Baseline(SharedFrames().down); }, 300);
   return seconds;
 }
 

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 
+#include "bench/bench_util.h"
 #include "datasets/renderer.h"
 #include "datasets/scene.h"
 #include "datasets/synth.h"
@@ -33,13 +34,12 @@ Fixture& Shared() {
 double BaselineSeconds() {
   cv::Mat image(480, 640, CV_8UC3), out;
   cv::randu(image, 0, 255);
-  const int calls = 400;
-  const auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < calls; ++i) {
-    cv::GaussianBlur(image, out, cv::Size(7, 7), 0);
-    benchmark::DoNotOptimize(out.data);
-  }
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / calls;
+  return rovio::SecondsPerCall(
+      [&] {
+        cv::GaussianBlur(image, out, cv::Size(7, 7), 0);
+        benchmark::DoNotOptimize(out.data);
+      },
+      400);
 }
 
 void BM_RenderFrame(benchmark::State& state) {

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <functional>
 
+#include "bench/bench_util.h"
 #include "core/rotation_estimation.h"
 #include "datasets/renderer.h"
 #include "datasets/scene.h"
@@ -60,16 +61,9 @@ void Baseline(const cv::Mat& before, const cv::Mat& after) {
   }
 }
 
-double SecondsPerCall(const std::function<void()>& call, int calls) {
-  call();  // warm up (allocations, OpenCV's lazily built tables)
-  const auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < calls; ++i) call();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / calls;
-}
-
 // Seconds per pair of the baseline, measured once in this run.
 double BaselineSeconds() {
-  static const double seconds = SecondsPerCall([] { Baseline(SharedPair().before, SharedPair().after); }, 300);
+  static const double seconds = rovio::SecondsPerCall([] { Baseline(SharedPair().before, SharedPair().after); }, 300);
   return seconds;
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/segments.h"
 
 namespace rovio {
 namespace {
@@ -94,21 +95,11 @@ cv::Mat GreyImage(const cv::Mat& image, const std::string& which) {
   }
 }
 
-double Median(std::vector<double> values) {
-  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const size_t mid = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + mid, values.end());
-  const double upper = values[mid];
-  if (values.size() % 2 == 1) return upper;
-  const double lower = *std::max_element(values.begin(), values.begin() + mid);
-  return 0.5 * (lower + upper);
-}
-
 double MedianAbsoluteDeviation(const std::vector<double>& values, double median) {
   std::vector<double> deviations;
   deviations.reserve(values.size());
   for (double v : values) deviations.push_back(std::abs(v - median));
-  return Median(std::move(deviations));
+  return MedianOfFinite(std::move(deviations));
 }
 
 double WrapAngleRad(double angle) { return std::remainder(angle, 2.0 * kPi); }
@@ -226,11 +217,9 @@ double RangeAtColumn(const std::vector<double>& range_m, double u) {
 double OverlapMedianRange(const std::vector<double>& range_m, double shift_px) {
   const long width = static_cast<long>(range_m.size());
   const long shift = std::clamp(std::lround(shift_px), -width, width);
-  std::vector<double> finite;
-  for (long u = std::max(0L, -shift); u < std::min(width, width - shift); ++u) {
-    if (std::isfinite(range_m[u])) finite.push_back(range_m[u]);
-  }
-  return Median(std::move(finite));
+  const long first = std::max(0L, -shift), last = std::min(width, width - shift);
+  if (first >= last) return std::numeric_limits<double>::quiet_NaN();
+  return MedianOfFinite(std::vector<double>(range_m.begin() + first, range_m.begin() + last));
 }
 
 // Robust centre of per-match angles: drops those beyond outlier_sigmas robust
@@ -244,7 +233,7 @@ struct RobustCentre {
 RobustCentre RobustMedian(const std::vector<double>& values, double sigmas, double min_tolerance) {
   RobustCentre centre;
   if (values.empty()) return centre;
-  const double median = Median(values);
+  const double median = MedianOfFinite(values);
   const double tolerance =
       std::max(min_tolerance, sigmas * 1.4826 * MedianAbsoluteDeviation(values, median));
   std::vector<double> kept;
@@ -254,7 +243,7 @@ RobustCentre RobustMedian(const std::vector<double>& values, double sigmas, doub
       kept.push_back(values[i]);
     }
   }
-  centre.median = Median(kept);
+  centre.median = MedianOfFinite(kept);
   centre.mad = MedianAbsoluteDeviation(kept, centre.median);
   return centre;
 }
@@ -499,7 +488,7 @@ RotationEstimate RotationEstimator::EstimateWithFeatures(const cv::Mat& grey_bef
   estimate.yaw_rad = centre.median;
   estimate.spread_rad = centre.mad;
   estimate.inliers = static_cast<int>(centre.inliers.size());
-  estimate.shift_px = Median(inlier_shifts);
+  estimate.shift_px = MedianOfFinite(inlier_shifts);
 
   std::ostringstream reason;
   if (estimate.inliers < options_.min_inliers) {
