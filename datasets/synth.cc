@@ -138,7 +138,6 @@ void PlanCalibration(const Scene& world, const RobotParams& robot, const SynthOp
                                          1.80, 2.00, 2.25, 2.50, 2.75, 3.00, 3.25, 3.50};
   const Json room = {{"type", "room"}, {"x_m", {-1.5, 7.0}}, {"y_m", {-3.0, 3.0}}, {"height_m", 2.4},
                      {"material", world.FindMaterial("wall_paint") >= 0 ? "wall_paint" : "wall_white"}};
-  int index = 0;
   for (size_t i = 0; i < distances.size(); ++i) {
     const bool board = i % 2 == 0;
     const double face_x = robot.down.forward_m + distances[i];
@@ -168,7 +167,6 @@ void PlanCalibration(const Scene& world, const RobotParams& robot, const SynthOp
       job.frame.pose_truth = FramePose{};
       job.frame.split = split;
       plan.jobs.push_back(job);
-      ++index;
     }
   }
   plan.summary.calibration_distances = static_cast<int>(distances.size());
