@@ -3,6 +3,7 @@
 // measurements of the images.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -24,7 +25,8 @@ namespace fs = std::filesystem;
 class DefaultDatasetTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / "rovio_synth_default");
+    // One folder per process: ctest runs each test of this suite in its own process, in parallel.
+    dir_ = new fs::path(fs::temp_directory_path() / ("rovio_synth_default_" + std::to_string(getpid())));
     fs::remove_all(*dir_);
     SynthOptions options;  // the default world and robot, every set
     options.quiet = true;
