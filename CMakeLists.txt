@@ -17,6 +17,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# run.json's SHA-256 of the inputs (the workbench CLI only).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 # The workbench's fitting and training modules only: core/ and rovio-mapper use neither.
 find_package(Ceres 2.0 REQUIRED)
 find_path(LIBSVM_INCLUDE_DIR svm.h PATH_SUFFIXES libsvm REQUIRED)
@@ -35,6 +37,7 @@ add_subdirectory(datasets)
 add_subdirectory(eval)
 add_subdirectory(calib)
 add_subdirectory(classify)
+add_subdirectory(reports)
 add_subdirectory(apps)
 
 if(ROVIO_BUILD_TESTS)

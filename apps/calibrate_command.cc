@@ -10,6 +10,8 @@
 #include "calib/calibration.h"
 #include "core/error.h"
 #include "core/text_format.h"
+#include "eval/range_error.h"
+#include "reports/gnuplot.h"
 
 namespace rovio {
 namespace {
@@ -34,11 +36,10 @@ void CheckOutputs(const CalibrateArgs& args) {
   if (!args.report.empty() && fs::exists(args.report) && !fs::is_directory(args.report)) {
     throw InputError(args.report, "--report", "exists and is not a folder");
   }
-}
-
-std::string PaperFigure(const PaperBand& band) {
-  if (band.paper_low_in == band.paper_high_in) return "about " + FixedDigits(band.paper_low_in, 0) + " in";
-  return FixedDigits(band.paper_low_in, 0) + "-" + FixedDigits(band.paper_high_in, 0) + " in";
+  // The report's figures need gnuplot: say so now, not after the fit.
+  if (!args.report.empty() && !GnuplotAvailable()) {
+    throw InputError("", "gnuplot", "not found: the report's figures need it (install gnuplot-nox)");
+  }
 }
 
 // What a person wants to see on stdout: the fitted values and the errors.
@@ -65,12 +66,14 @@ std::string Summary(const CalibrationResult& r, const CalibrateArgs& args) {
   for (size_t b = 0; b < r.paper_bands.size() && b < r.test_scores.size(); ++b) {
     const auto it = r.test_scores[b].find("runtime");
     if (it == r.test_scores[b].end() || it->second.count == 0) continue;
-    s += "  test split " + r.paper_bands[b].label + ": max error " + FixedDigits(it->second.max_abs_m / 0.0254, 2) +
-         " in over " + std::to_string(it->second.count) + " placements (papers " + PaperFigure(r.paper_bands[b]) +
+    s += "  test split " + r.paper_bands[b].label + ": max error " + FixedDigits(it->second.max_abs_m / kInchM, 2) +
+         " in over " + std::to_string(it->second.count) + " placements (papers " + r.paper_bands[b].paper_text +
          ", target < " +
          FixedDigits(r.paper_bands[b].target_in, 0) + " in)\n";
   }
-  s += "wrote " + args.out + (args.report.empty() ? "" : " and " + args.report + "/calibration.{json,png}") + "\n";
+  s += "wrote " + args.out +
+       (args.report.empty() ? "" : " and " + args.report + "/{calibration.json,report.html,report.md,tables,figures}") +
+       "\n";
   return s;
 }
 
@@ -85,7 +88,9 @@ void RegisterCalibrateCommand(CLI::App& app) {
       "distance band, the field of view.");
   cmd->add_option("DATASET_DIR", args->dataset, "Dataset folder (manifest.json)")->required();
   cmd->add_option("--out", args->out, "Parameter file to write (PARAMS.json)")->required();
-  cmd->add_option("--report", args->report, "Folder for calibration.json and calibration.png");
+  cmd->add_option("--report", args->report,
+                  "Folder for calibration.json (every fit) and the report: report.html, report.md, tables/*.csv, "
+                  "figures/*.svg (gnuplot)");
   cmd->add_flag("--fix-heights", args->fix_heights, "Hold the heads' heights at 3.5 in / 6.0 in");
   cmd->add_flag("--no-chessboard", args->no_chessboard,
                 "Ignore the chessboard frames: the focal length comes from the floor fit (principal point at "
@@ -104,7 +109,11 @@ void RegisterCalibrateCommand(CLI::App& app) {
     if (hfov->count() > 0) options.hfov_deg = args->hfov_deg;
     if (!args->quiet) options.progress = [](const std::string& line) { std::cerr << line << "\n"; };
     const CalibrationResult result = Calibrate(args->dataset, options);
-    WriteCalibration(result, args->out, args->report);
+    try {
+      WriteCalibration(result, args->out, args->report);
+    } catch (const GnuplotError& e) {
+      throw InputError("", "gnuplot", e.what());  // nothing was written
+    }
     std::cout << Summary(result, *args) << std::flush;
   });
 }

@@ -6,8 +6,11 @@
 
 #include "apps/calibrate_command.h"
 #include "apps/classify_command.h"
+#include "apps/evaluate_command.h"
 #include "apps/fit_curve_command.h"
 #include "apps/intrinsics_command.h"
+#include "apps/provenance.h"
+#include "apps/report_command.h"
 #include "apps/synth_command.h"
 #include "apps/train_colors_command.h"
 #include "core/error.h"
@@ -22,6 +25,9 @@ int main(int argc, char** argv) {
   rovio::RegisterCalibrateCommand(app);
   rovio::RegisterTrainColorsCommand(app);
   rovio::RegisterClassifyCommand(app);
+  rovio::RegisterEvaluateCommand(app);
+  rovio::RegisterReportCommand(app);
+  rovio::RememberCommandLine(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

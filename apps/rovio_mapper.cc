@@ -1,11 +1,14 @@
 // rovio-mapper: the lean runtime. Maps a dataset's 360-degree scans with a
 // parameter file exported by the workbench, and plans paths on the map.
-// Links rovio::core only (OpenCV, Eigen, nlohmann-json): no Ceres, no libsvm.
+// Links rovio::core and rovio::eval only (OpenCV, Eigen, nlohmann-json): no
+// Ceres, no libsvm, no gnuplot.
 
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <iostream>
 #include <map>
+#include <optional>
 
 #include "core/allocator_tuning.h"
 #include "core/dataset.h"
@@ -15,6 +18,7 @@
 #include "core/robot_params.h"
 #include "core/ros_map.h"
 #include "core/scan_mapper.h"
+#include "eval/map_result_comparison.h"
 
 namespace {
 
@@ -50,6 +54,24 @@ int RunPlan(const std::string& map_yaml, const std::string& from, const std::str
   for (const Eigen::Vector2d& p : plan.waypoints) waypoints.push_back({p.x(), p.y()});
   std::cout << rovio::Json{{"length_m", plan.length_m}, {"waypoints", waypoints}}.dump() << "\n";
   return 0;
+}
+
+// "accuracy 0.012 m, completeness 0.034 m, F1 0.81 / 0.93 / 0.98 at 0.05 / 0.10 / 0.20 m".
+std::string MetricsLine(const rovio::MapComparison& c) {
+  const auto number = [](double value, const char* format) {
+    if (!std::isfinite(value)) return std::string("n/a");
+    char text[32];
+    std::snprintf(text, sizeof text, format, value);
+    return std::string(text);
+  };
+  std::string f1, thresholds;
+  for (const rovio::PrecisionRecall& pr : c.f1) {
+    f1 += (f1.empty() ? "" : " / ") + number(pr.f1, "%.3f");
+    thresholds += (thresholds.empty() ? "" : " / ") + number(pr.threshold_m, "%.2f");
+  }
+  return "accuracy " + number(c.accuracy_m, "%.4f") + " m, completeness " + number(c.completeness_m, "%.4f") +
+         " m, F1 " + f1 + " at " + thresholds + " m (" + std::to_string(c.occupied_cells) + " occupied cells, " +
+         std::to_string(c.truth_points) + " visible truth points)";
 }
 
 }  // namespace
@@ -140,11 +162,26 @@ int main(int argc, char** argv) {
 
     const rovio::RobotParams params = rovio::LoadRobotParams(params_path);
     const rovio::Dataset dataset = rovio::LoadDataset(scan_dir);
+    // The true floor plan, read (and checked) before the long work.
+    const rovio::FloorPlanTruth truth =
+        rovio::FloorPlanFromSceneTruth(dataset.scene_truth, dataset.PathOf("manifest.json"));
     const rovio::MapResult result = rovio::MapScan(dataset, params, params_path, options);
-    rovio::WriteMapOutputs(out_dir, result, options, dataset.scene_truth);
+    // The map against the truth: the numbers `rovio evaluate` reports (eval/map_result_comparison.h).
+    rovio::Json extras = rovio::Json::object();
+    std::optional<rovio::MapComparison> metrics;
+    if (!truth.empty()) {
+      metrics = rovio::CompareMapResult(result, truth, options).comparison;
+      extras["metrics"] = rovio::MapComparisonToJson(*metrics);
+      bool from_truth = !result.steps.empty();  // every station's first step has pose_truth
+      for (const rovio::StepResult& s : result.steps) from_truth = from_truth && (s.step != 0 || s.truth.has_value());
+      extras["metrics"]["stations_seen_from"] = from_truth ? "pose_truth" : "mapper estimate";
+      extras["metrics"]["max_range_m"] = options.max_range_m;
+    }
+    rovio::WriteMapOutputs(out_dir, result, options, dataset.scene_truth, extras);
     std::cout << "rovio-mapper: " << result.steps.size() << " steps from " << result.stations.size()
               << " stations mapped into " << out_dir << "/map.yaml (" << result.grid.OccupiedCentres().size()
               << " occupied cells)\n";
+    if (metrics && !quiet) std::cerr << "rovio-mapper: map against scene_truth: " << MetricsLine(*metrics) << "\n";
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {

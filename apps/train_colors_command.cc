@@ -12,6 +12,7 @@
 
 #include "classify/color_report.h"
 #include "classify/color_training.h"
+#include "classify/color_training_report.h"
 #include "classify/target_truth.h"
 #include "core/atomic_file.h"
 #include "core/color_table.h"
@@ -19,6 +20,8 @@
 #include "core/error.h"
 #include "core/robot_params.h"
 #include "core/target_finding.h"
+#include "reports/gnuplot.h"
+#include "reports/report_writer.h"
 
 namespace rovio {
 namespace {
@@ -97,7 +100,8 @@ std::string Summary(const ColorTrainingResult& r, const TrainColorsArgs& args,
   out << "  wrote " << args.out;
   if (!args.report.empty())
     out << ", " << (fs::path(args.report) / "colors.json").string() << ", "
-        << (fs::path(args.report) / "colors.png").string();
+        << (fs::path(args.report) / "colors.png").string() << ", "
+        << (fs::path(args.report) / "report.html").string() << " (and report.md, tables/, figures/)";
   out << " in " << r.report["timings"]["total_s"].get<double>() << " s\n";
   return out.str();
 }
@@ -112,6 +116,10 @@ void Run(const TrainColorsArgs& args) {
   const Dataset dataset = LoadDataset(args.dataset);
   if (!args.report.empty() && fs::exists(args.report) && !fs::is_directory(args.report)) {
     throw InputError(args.report, "--report", "exists and is not a folder");
+  }
+  // The report's figures need gnuplot: say so now, not after the training.
+  if (!args.report.empty() && !GnuplotAvailable()) {
+    throw InputError("", "gnuplot", "not found: the report's figures need it (install gnuplot-nox)");
   }
   const fs::path out_folder = fs::absolute(args.out).parent_path();
   if (!fs::is_directory(out_folder)) throw InputError(args.out, "--out", "its folder does not exist");
@@ -148,14 +156,27 @@ void Run(const TrainColorsArgs& args) {
       positions = SummarizeTargetTruth(matches, kTargetReportRangeM);
     }
   }
-  cv::Mat picture;
-  if (!args.report.empty()) picture = ColorReportPicture(dataset, result.set, result.table.table);
+  // The report, figures rendered, before anything is written.
+  std::string png;
+  ReportDocument document;
+  if (!args.report.empty()) {
+    std::vector<uchar> encoded;
+    cv::imencode(".png", ColorReportPicture(dataset, result.set, result.table.table), encoded);
+    png.assign(encoded.begin(), encoded.end());
+    ColorTrainingReportOptions report_options;
+    report_options.dataset = dataset.name;
+    report_options.picture_png = png;
+    try {
+      document = ColorTrainingReport(result, report_options);
+    } catch (const GnuplotError& e) {
+      throw InputError("", "gnuplot", e.what());
+    }
+  }
   if (!args.report.empty()) {
     fs::create_directories(args.report);
-    std::vector<uchar> png;
-    cv::imencode(".png", picture, png);
-    WriteFileAtomic((fs::path(args.report) / "colors.png").string(), std::string(png.begin(), png.end()));
+    WriteFileAtomic((fs::path(args.report) / "colors.png").string(), png);
     WriteJsonAtomic((fs::path(args.report) / "colors.json").string(), result.report);
+    WriteReport(document, args.report);
   }
   SaveRobotParams(args.out, out);
   std::cout << Summary(result, args, positions) << std::flush;
@@ -180,7 +201,9 @@ void RegisterTrainColorsCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--bits", args->bits, "Table bits per channel, 4..8 (default: the fewest with >= 99.9 % agreement)")
       ->check(CLI::Range(4, 8));
-  cmd->add_option("--report", args->report, "Folder for colors.json (metrics) and colors.png (a picture)");
+  cmd->add_option("--report", args->report,
+                  "Folder for colors.json (metrics), colors.png (a picture) and the report: report.html, report.md, "
+                  "tables/*.csv, figures/ (gnuplot)");
   cmd->add_option("--cap", args->cap, "Training samples per class (distinct colours)")
       ->check(CLI::Range(10, 1000000))
       ->capture_default_str();

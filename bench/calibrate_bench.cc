@@ -14,7 +14,7 @@
 #include <string>
 
 #include "bench/bench_util.h"
-#include "calib/base_row_extraction.h"
+#include "core/base_row_extraction.h"
 #include "calib/calibration.h"
 #include "calib/floor_model_fit.h"
 #include "core/dataset.h"

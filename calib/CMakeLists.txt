@@ -2,14 +2,14 @@
 add_library(rovio_calib
   curve_fit.cc
   lens_calibration.cc
-  # rovio calibrate (base rows, points, floor model, field of view, model comparison, pipeline)
-  base_row_extraction.cc
+  # rovio calibrate (points, floor model, field of view, model comparison, pipeline)
   floor_model_fit.cc
   hfov_calibration.cc
   points_csv.cc
   model_comparison.cc
   calibration.cc
-  calibration_plot.cc
+  # its report for people (reports/: HTML, Markdown, CSV, gnuplot figures)
+  calibration_report.cc
 )
 add_library(rovio::calib ALIAS rovio_calib)
-target_link_libraries(rovio_calib PUBLIC rovio::core Ceres::ceres opencv_calib3d)
+target_link_libraries(rovio_calib PUBLIC rovio::core rovio::reports Ceres::ceres opencv_calib3d)

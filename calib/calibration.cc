@@ -10,7 +10,7 @@
 #include <memory>
 #include <set>
 
-#include "calib/calibration_plot.h"
+#include "calib/calibration_report.h"
 #include "calib/points_csv.h"
 #include "core/atomic_file.h"
 #include "core/camera_model.h"
@@ -18,13 +18,12 @@
 #include "core/error.h"
 #include "core/segments.h"
 #include "core/text_format.h"
+#include "eval/range_error.h"
+#include "reports/report_writer.h"
 
 namespace rovio {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInchM = 0.0254;
-constexpr double kFootM = 0.3048;
 // Start of the focal length without a chessboard: the second paper's 48.5 deg
 // field of view. Only a starting value: the floor fit moves it.
 constexpr double kPaperHfovDeg = 48.5;
@@ -260,31 +259,6 @@ std::function<double(double)> DownMetresPerPixel(const RobotParams& params) {
   };
 }
 
-// What the row noise alone predicts for a model's error at a distance.
-double PixelNoiseSigmaM(const CalibrationResult& r, const std::string& model, double distance_m, double row_noise_px) {
-  const RobotParams& p = r.params;
-  const double up_ahead = p.up.forward_m - p.down.forward_m;
-  const double v_down = FloorRowAheadPx(p, Head::kDown, distance_m);
-  const double v_up = FloorRowAheadPx(p, Head::kUp, distance_m - up_ahead);
-  if (model == "flat_floor_down" || model == "flat_floor_up") {
-    const Head head = model == "flat_floor_down" ? Head::kDown : Head::kUp;
-    const double d = head == Head::kDown ? distance_m : distance_m - up_ahead;
-    return PredictRangeErrors(r.floor, p, head, {d}, row_noise_px)[0].total_m;
-  }
-  if (model == "stereo_geometric") {
-    return StereoRanging(p).RangeSlopesMPerPx(p.camera.cx, v_down, p.camera.cx, v_up).norm() * row_noise_px;
-  }
-  const auto it = r.models.curves.find(model);
-  if (it == r.models.curves.end()) return std::numeric_limits<double>::quiet_NaN();
-  const std::string kind = model.substr(0, model.find(':'));
-  const double x = kind == "ground_down" ? v_down : kind == "ground_up" ? v_up : v_up - v_down;
-  const double noise = row_noise_px * (kind == "stereo" ? std::sqrt(2.0) : 1.0);
-  const double h = 0.01;
-  const CurveFit& fit = it->second;
-  return std::abs(EvaluateFit(fit.model, fit.params, x + h) - EvaluateFit(fit.model, fit.params, x - h)) / (2 * h) *
-         noise;
-}
-
 RangingMethod MethodOfModelName(const std::string& name) {
   for (const RangeModel& m : AllRangeModels()) {
     if (m.Name() == name) return m.method;
@@ -370,31 +344,16 @@ void RangeTestSplit(CalibrationResult& r, const std::vector<DistanceSample>& tes
                     const RangingSection& section) {
   r.test_predictions = PredictSamples(r.models, test, compare);
   const double up_ahead = r.params.up.forward_m - r.params.down.forward_m;
-  const double u = r.params.camera.cx;
-  const FlatFloorRanging flat_down(r.params, Head::kDown), flat_up(r.params, Head::kUp);
-  const StereoRanging stereo(r.params);
-  const auto curve = [&](CurveKind kind, double x) {
-    const auto it = section.curves.find(kind);
-    return it == section.curves.end() ? kNaN : it->second.RangeM(x);  // NaN outside valid_px, as at runtime
-  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const DistanceSample& s : test) {
     if (!s.down && !s.up) continue;
     // The placement's distance from the down camera (the up frame's plus the offset).
     const double truth = s.down ? s.down->distance_m : s.up->distance_m + up_ahead;
-    // Every runtime method's range, from the down camera.
-    std::map<RangingMethod, double> candidates;
-    if (s.down) {
-      candidates[RangingMethod::kFlatFloorDown] = flat_down.RangeM(u, s.down->row_px);
-      candidates[RangingMethod::kGroundDown] = curve(CurveKind::kGroundDown, s.down->row_px);
-    }
-    if (s.up) {
-      candidates[RangingMethod::kFlatFloorUp] = flat_up.RangeM(u, s.up->row_px) + up_ahead;
-      candidates[RangingMethod::kGroundUp] = curve(CurveKind::kGroundUp, s.up->row_px) + up_ahead;
-    }
-    if (s.HasStereo()) {
-      candidates[RangingMethod::kStereoGeometric] = stereo.Triangulate(u, s.down->row_px, u, *s.pair_up_row_px).range_m;
-      candidates[RangingMethod::kStereoCurve] = curve(CurveKind::kStereo, *s.pair_up_row_px - s.down->row_px);
-    }
+    // Every runtime method's range, from the down camera (a points file's
+    // row_up is this placement's up row).
+    const double up_row = s.up ? s.up->row_px : s.pair_up_row_px.value_or(nan);
+    const std::map<RangingMethod, double> candidates =
+        PlacementRanges(r.params, section, r.params.camera.cx, s.down ? s.down->row_px : nan, up_row);
     const BandChoice chosen = ChooseByBand(section, candidates);
     RuntimeTestRange t;
     t.group = s.group;
@@ -423,8 +382,10 @@ void RangeTestSplit(CalibrationResult& r, const std::vector<DistanceSample>& tes
 // The report.
 
 Json ScoreJson(const BandScore& s) {
-  return {{"count", s.count}, {"missing", s.missing}, {"rms_m", s.rms_m}, {"max_abs_m", s.max_abs_m},
-          {"mean_m", s.mean_m}};
+  return {{"count", s.count},         {"missing", s.missing},
+          {"rms_m", s.rms_m},         {"max_abs_m", s.max_abs_m},
+          {"mean_m", s.mean_m},       {"median_abs_m", NumberOrNull(s.stats.median_abs)},
+          {"p95_abs_m", NumberOrNull(s.stats.p95_abs)}};
 }
 
 Json HeadFitJson(const FloorHeadFit& h) {
@@ -568,6 +529,7 @@ Json PapersJson(const CalibrationResult& r) {
                    {"from_m", pb.from_m},
                    {"to_m", pb.to_m},
                    {"paper_error_in", {pb.paper_low_in, pb.paper_high_in}},
+                   {"paper", pb.paper_text},
                    {"target_in", pb.target_in},
                    {"covered_by_test_split", b < r.test_scores.size() && r.test_scores[b].count("runtime") &&
                                                  r.test_scores[b].at("runtime").count > 0},
@@ -662,10 +624,42 @@ Json BuildReport(const CalibrationResult& r, const CalibrationOptions& options) 
 
 }  // namespace
 
+double PixelNoiseSigmaM(const CalibrationResult& r, const std::string& model, double distance_m, double row_noise_px) {
+  const RobotParams& p = r.params;
+  const double up_ahead = p.up.forward_m - p.down.forward_m;
+  const double v_down = FloorRowAheadPx(p, Head::kDown, distance_m);
+  const double v_up = FloorRowAheadPx(p, Head::kUp, distance_m - up_ahead);
+  if (model == "flat_floor_down" || model == "flat_floor_up") {
+    const Head head = model == "flat_floor_down" ? Head::kDown : Head::kUp;
+    const double d = head == Head::kDown ? distance_m : distance_m - up_ahead;
+    return PredictRangeErrors(r.floor, p, head, {d}, row_noise_px)[0].total_m;
+  }
+  if (model == "stereo_geometric") {
+    return StereoRanging(p).RangeSlopesMPerPx(p.camera.cx, v_down, p.camera.cx, v_up).norm() * row_noise_px;
+  }
+  const auto it = r.models.curves.find(model);
+  if (it == r.models.curves.end()) return std::numeric_limits<double>::quiet_NaN();
+  const std::string kind = model.substr(0, model.find(':'));
+  const double x = kind == "ground_down" ? v_down : kind == "ground_up" ? v_up : v_up - v_down;
+  const double noise = row_noise_px * (kind == "stereo" ? std::sqrt(2.0) : 1.0);
+  const double h = 0.01;
+  const CurveFit& fit = it->second;
+  return std::abs(EvaluateFit(fit.model, fit.params, x + h) - EvaluateFit(fit.model, fit.params, x - h)) / (2 * h) *
+         noise;
+}
+
 std::vector<PaperBand> PaperBands() {
-  return {{"under 2 ft", 0.0, 2.0 * kFootM, 1.0, 2.0, 1.0},
-          {"3-4 ft", 2.5 * kFootM, 4.5 * kFootM, 3.0, 4.0, 2.0},
-          {"6 ft", 5.5 * kFootM, 6.5 * kFootM, 12.0, 12.0, 6.0}};
+  // The papers' figures of eval's feet bands; "6 ft" is the paper's "about a
+  // foot at 6 ft" (eval's 4-6 ft band).
+  const auto band = [](const std::string& label, double from_ft, double to_ft, const std::string& paper_band,
+                       double target_in) {
+    RangeBand feet;
+    feet.label = paper_band;
+    const PaperFigure paper = PaperFigureFor(feet);
+    return PaperBand{label, from_ft * kFootM, to_ft * kFootM, paper.low_in, paper.high_in, paper.text, target_in};
+  };
+  return {band("under 2 ft", 0.0, 2.0, "< 2 ft", 1.0), band("3-4 ft", 2.5, 4.5, "3-4 ft", 2.0),
+          band("6 ft", 5.5, 6.5, "4-6 ft", 6.0)};
 }
 
 CalibrationResult Calibrate(const std::string& dataset_dir, const CalibrationOptions& options) {
@@ -828,20 +822,16 @@ CalibrationResult Calibrate(const std::string& dataset_dir, const CalibrationOpt
 }
 
 void WriteCalibration(const CalibrationResult& result, const std::string& params_path,
-                      const std::string& report_dir) {
-  // Encode everything first, so that a failure leaves nothing half done.
-  std::string png;
+                      const std::string& report_dir, const GnuplotOptions& gnuplot) {
   if (!report_dir.empty()) {
-    std::vector<uchar> encoded;
-    if (!cv::imencode(".png", DrawCalibrationPlot(result), encoded)) {
-      throw InputError(report_dir, "calibration.png", "cannot encode the picture");
-    }
-    png.assign(encoded.begin(), encoded.end());
+    // Render everything first (the figures too), so that a failure leaves nothing half done.
+    const ReportDocument document = CalibrationReport(result, gnuplot);
+    const std::string json = result.report.dump(2) + "\n";
     std::error_code error;
     std::filesystem::create_directories(report_dir, error);
     if (error) throw InputError(report_dir, "--report", "cannot create the folder: " + error.message());
-    WriteFileAtomic((std::filesystem::path(report_dir) / "calibration.json").string(), result.report.dump(2) + "\n");
-    WriteFileAtomic((std::filesystem::path(report_dir) / "calibration.png").string(), png);
+    WriteFileAtomic((std::filesystem::path(report_dir) / "calibration.json").string(), json);
+    WriteReport(document, report_dir);
   }
   SaveRobotParams(params_path, result.params);
 }

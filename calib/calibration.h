@@ -4,7 +4,7 @@
 //
 //   1. lens: the chessboard frames (calib/lens_calibration.h), unless told not to;
 //   2. base rows: the obstacle's base in every calibration frame
-//      (calib/base_row_extraction.h), or hand-recorded points (calib/points_csv.h);
+//      (core/base_row_extraction.h), or hand-recorded points (calib/points_csv.h);
 //   3. the flat-floor fit per head (calib/floor_model_fit.h) on the train split,
 //      frames that break the row order or sit far off the fit rejected with
 //      the reason;
@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "calib/base_row_extraction.h"
+#include "core/base_row_extraction.h"
 #include "calib/curve_fit.h"
 #include "calib/floor_model_fit.h"
 #include "calib/hfov_calibration.h"
@@ -32,6 +32,7 @@
 #include "core/json_fields.h"
 #include "core/ranging.h"
 #include "core/robot_params.h"
+#include "reports/gnuplot.h"
 
 namespace rovio {
 
@@ -76,14 +77,16 @@ struct RejectedFrame {
 };
 
 // The papers' figures for the distance error (the first paper: 1-2 in under
-// 2 ft, 3-4 in at 3-4 ft, about a foot at 6 ft) and the workbench's targets.
-// A distance is "at N ft" when it rounds to N feet.
+// 2 ft, 3-4 in at 3-4 ft, about a foot at 6 ft: eval/range_error.h's
+// PaperFigureFor) and the workbench's targets. A distance is "at N ft" when it
+// rounds to N feet.
 struct PaperBand {
   std::string label;
   double from_m = 0.0;
   double to_m = 0.0;
   double paper_low_in = 0.0;
   double paper_high_in = 0.0;
+  std::string paper_text;  // "1-2 in", "3-4 in", "~1 ft"
   double target_in = 0.0;  // the calibrated robot must do better than this
 };
 std::vector<PaperBand> PaperBands();
@@ -124,9 +127,18 @@ struct CalibrationResult {
 
 CalibrationResult Calibrate(const std::string& dataset_dir, const CalibrationOptions& options = {});
 
-// Writes REPORT_DIR/calibration.json and calibration.png (when report_dir is
-// not empty; the folder is created), then the parameter file, each atomically.
+// What the fit's row noise `row_noise_px` alone predicts for the error of
+// `model` (a RangeModel name) at `distance_m` from the down camera, metres; NaN
+// for a model that was not fitted.
+double PixelNoiseSigmaM(const CalibrationResult& result, const std::string& model, double distance_m,
+                        double row_noise_px);
+
+// When report_dir is not empty: REPORT_DIR/calibration.json and the report for
+// people (calib/calibration_report.h: report.html, report.md, tables/*.csv,
+// figures/*.svg; the folder is created); then the parameter file. Everything
+// is rendered first, then each file is written atomically: GnuplotError (from
+// rendering the figures) leaves no file.
 void WriteCalibration(const CalibrationResult& result, const std::string& params_path,
-                      const std::string& report_dir);
+                      const std::string& report_dir, const GnuplotOptions& gnuplot = {});
 
 }  // namespace rovio

@@ -11,7 +11,6 @@
 namespace rovio {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::array<FitModel, 3> kCurveModels = {FitModel::kExp1, FitModel::kExp2, FitModel::kExp2c};
 
 std::vector<FloorObservation> ObservationsOf(const std::vector<DistanceSample>& samples) {
@@ -187,16 +186,11 @@ BandScores ScoreByBand(const std::vector<RangePrediction>& predictions, const st
   for (size_t b = 0; b < bands.size(); ++b) {
     for (auto& [model, values] : errors[b]) {
       BandScore& score = scores[b][model];
-      score.count = static_cast<int>(values.size());
-      double squares = 0.0, sum = 0.0, largest = 0.0;
-      for (double e : values) {
-        squares += e * e;
-        sum += e;
-        largest = std::max(largest, std::abs(e));
-      }
-      score.rms_m = std::sqrt(squares / values.size());
-      score.mean_m = sum / values.size();
-      score.max_abs_m = largest;
+      score.stats = ComputeErrorStats(values);
+      score.count = score.stats.n;
+      score.rms_m = score.stats.rmse;
+      score.mean_m = score.stats.bias;
+      score.max_abs_m = score.stats.max_abs;
     }
   }
   return scores;

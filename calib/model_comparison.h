@@ -24,6 +24,7 @@
 #include "calib/floor_model_fit.h"
 #include "core/ranging.h"
 #include "core/robot_params.h"
+#include "eval/error_stats.h"
 
 namespace rovio {
 
@@ -78,12 +79,15 @@ struct RangePrediction {
   double error_m = std::numeric_limits<double>::quiet_NaN();      // predicted - distance
 };
 
+// A model's errors in a band (eval/error_stats.h's ComputeErrorStats; count,
+// rms_m, max_abs_m and mean_m repeat its n, rmse, max_abs and bias).
 struct BandScore {
   int count = 0;         // predictions with a finite error
   int missing = 0;       // samples in the band the model could not range
-  double rms_m = std::numeric_limits<double>::quiet_NaN();
-  double max_abs_m = std::numeric_limits<double>::quiet_NaN();
-  double mean_m = std::numeric_limits<double>::quiet_NaN();  // bias
+  double rms_m = kNaN;
+  double max_abs_m = kNaN;
+  double mean_m = kNaN;  // bias
+  ErrorStats stats;      // with the median and p95 of |error| too
 };
 
 // Fitted models, ready to predict: the flat-floor parameters and the curves.

@@ -7,7 +7,9 @@ add_library(rovio_classify
   color_table_builder.cc
   color_training.cc
   color_report.cc
+  # rovio train-colors' report for people (reports/)
+  color_training_report.cc
   target_truth.cc
 )
 add_library(rovio::classify ALIAS rovio_classify)
-target_link_libraries(rovio_classify PUBLIC rovio::core libsvm::libsvm opencv_flann Threads::Threads)
+target_link_libraries(rovio_classify PUBLIC rovio::core rovio::eval rovio::reports libsvm::libsvm opencv_flann Threads::Threads)

@@ -131,27 +131,31 @@ ColorTrainingResult TrainColors(const Dataset& dataset, const ColorTrainingOptio
   Json speed = Json::object();
   if (!set.test.empty()) {
     stage = Clock::now();
-    const std::vector<ColorCount> merged_test = MergeColorCounts(set.Images(set.test));
+    const std::vector<const LabelledImage*> test_images = set.Images(set.test);
+    const std::vector<ColorCount> merged_test = MergeColorCounts(test_images);
     const ColorTable& table = result.table.table;
-    result.svm_test =
-        ComputeColorMetrics(EvaluateColors(merged_test, labels,
-                                           [&](const std::vector<uint32_t>& colors) {
-                                             return PredictParallel(colors, options.threads,
-                                                                    [&](uint32_t c) { return svm.PredictDense(c); });
-                                           }),
-                            set.classes);
-    result.table_test =
-        ComputeColorMetrics(EvaluateColors(merged_test, labels,
-                                           [&](const std::vector<uint32_t>& colors) {
-                                             std::vector<int> out;
-                                             for (uint32_t c : colors) {
-                                               out.push_back(table.Lookup(RedOf(c), GreenOf(c), BlueOf(c)));
-                                             }
-                                             return out;
-                                           }),
-                            set.classes);
-    test["svm"] = ColorMetricsToJson(*result.svm_test);
-    test["table"] = ColorMetricsToJson(*result.table_test);
+    // Pooled and per-image metrics of one classifier on the held-out images.
+    const auto score = [&](const std::function<std::vector<int>(const std::vector<uint32_t>&)>& predict,
+                           std::optional<ColorMetrics>* pooled, std::optional<PerImageColorMetrics>* per_image) {
+      const ImageConfusions confusions = EvaluateColorsPerImage(merged_test, test_images, labels, predict);
+      pooled->emplace(ComputeColorMetrics(confusions.pooled, set.classes));
+      per_image->emplace(ComputePerImageColorMetrics(confusions.images, set.classes));
+      Json json = ColorMetricsToJson(**pooled);
+      json["per_image"] = PerImageColorMetricsToJson(**per_image, set.classes);
+      return json;
+    };
+    test["svm"] = score(
+        [&](const std::vector<uint32_t>& colors) {
+          return PredictParallel(colors, options.threads, [&](uint32_t c) { return svm.PredictDense(c); });
+        },
+        &result.svm_test, &result.svm_test_images);
+    test["table"] = score(
+        [&](const std::vector<uint32_t>& colors) {
+          std::vector<int> out;
+          for (uint32_t c : colors) out.push_back(table.Lookup(RedOf(c), GreenOf(c), BlueOf(c)));
+          return out;
+        },
+        &result.table_test, &result.table_test_images);
     timings["evaluation_s"] = SecondsSince(stage);
     if (options.knn) {
       stage = Clock::now();
@@ -159,14 +163,13 @@ ColorTrainingResult TrainColors(const Dataset& dataset, const ColorTrainingOptio
       const double build_s = SecondsSince(stage);
       stage = Clock::now();
       size_t colors = 0;
-      result.knn_test = ComputeColorMetrics(EvaluateColors(merged_test, labels,
-                                                           [&](const std::vector<uint32_t>& distinct) {
-                                                             colors = distinct.size();
-                                                             return knn.Predict(distinct);
-                                                           }),
-                                            set.classes);
+      test["knn"] = score(
+          [&](const std::vector<uint32_t>& distinct) {
+            colors = distinct.size();
+            return knn.Predict(distinct);
+          },
+          &result.knn_test, &result.knn_test_images);
       const double query_s = SecondsSince(stage);
-      test["knn"] = ColorMetricsToJson(*result.knn_test);
       test["knn"]["k"] = options.knn_k;
       test["knn"]["points"] = knn.points();
       speed["knn_build_s"] = build_s;

@@ -42,6 +42,7 @@ struct ColorTrainingResult {
   std::optional<ColorSvm> svm;
   TableChoice table;
   std::optional<ColorMetrics> svm_test, table_test, knn_test;  // when there are held-out images
+  std::optional<PerImageColorMetrics> svm_test_images, table_test_images, knn_test_images;  // the same, per image
   ColorsSection section;                                       // the table, the targets, a training summary
   Json report;                                                 // colors.json
 };

@@ -2,6 +2,7 @@
 add_library(rovio_core
   allocator_tuning.cc
   atomic_file.cc
+  base_row_extraction.cc
   bearing.cc
   camera_model.cc
   color_table.cc
@@ -24,6 +25,8 @@ add_library(rovio_core
   scan_set.cc
   scan_targets.cc
   segments.cc
+  stage_timing.cc
+  step_perception.cc
   text_format.cc
   target_finding.cc
 )

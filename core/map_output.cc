@@ -169,7 +169,7 @@ Json ScanJson(const MapResult& result, const MapperOptions& options) {
 }
 
 void WriteMapOutputs(const std::string& out_dir, const MapResult& result, const MapperOptions& options,
-                     const Json& scene_truth) {
+                     const Json& scene_truth, const Json& scan_extras) {
   namespace fs = std::filesystem;
   std::error_code error;
   fs::create_directories(out_dir, error);
@@ -177,7 +177,11 @@ void WriteMapOutputs(const std::string& out_dir, const MapResult& result, const 
   // Everything is computed before the first file is written.
   std::vector<uchar> png;
   cv::imencode(".png", DrawMap(result, scene_truth), png);
-  const std::string scan = ScanJson(result, options).dump(1) + "\n";
+  Json scan_json = ScanJson(result, options);
+  if (scan_extras.is_object()) {
+    for (const auto& [key, value] : scan_extras.items()) scan_json[key] = value;
+  }
+  const std::string scan = scan_json.dump(1) + "\n";
   SaveRosMap((fs::path(out_dir) / "map.yaml").string(), result.grid);
   WriteFileAtomic((fs::path(out_dir) / "map.png").string(), std::string(png.begin(), png.end()));
   WriteFileAtomic((fs::path(out_dir) / "scan.json").string(), scan);

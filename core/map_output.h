@@ -19,8 +19,9 @@ cv::Mat DrawMap(const MapResult& result, const Json& scene_truth, int pixels_per
 Json ScanJson(const MapResult& result, const MapperOptions& options);
 
 // Creates `out_dir` when needed and writes map.yaml, map.pgm, map.png and
-// scan.json, each atomically.
+// scan.json, each atomically. `scan_extras` (an object, may be null): entries
+// added to scan.json's top level (rovio-mapper's "metrics").
 void WriteMapOutputs(const std::string& out_dir, const MapResult& result, const MapperOptions& options,
-                     const Json& scene_truth);
+                     const Json& scene_truth, const Json& scan_extras = nullptr);
 
 }  // namespace rovio

@@ -342,6 +342,31 @@ const RangingBand* RangingSection::BandAt(double distance) const {
   return &bands.back();
 }
 
+std::map<RangingMethod, double> PlacementRanges(const RobotParams& params, const RangingSection& section, double u,
+                                                double row_down_px, double row_up_px) {
+  const double up_ahead_m = params.up.forward_m - params.down.forward_m;
+  const auto curve = [&](CurveKind kind, double x) {
+    return section.HasCurve(kind) ? section.curves.at(kind).RangeM(x) : std::numeric_limits<double>::quiet_NaN();
+  };
+  std::map<RangingMethod, double> ranges;
+  const bool down = std::isfinite(row_down_px), up = std::isfinite(row_up_px);
+  if (down) {
+    ranges[RangingMethod::kFlatFloorDown] = FlatFloorRanging(params, Head::kDown).RangeM(u, row_down_px);
+    if (section.HasCurve(CurveKind::kGroundDown)) ranges[RangingMethod::kGroundDown] = curve(CurveKind::kGroundDown, row_down_px);
+  }
+  if (up) {
+    ranges[RangingMethod::kFlatFloorUp] = FlatFloorRanging(params, Head::kUp).RangeM(u, row_up_px) + up_ahead_m;
+    if (section.HasCurve(CurveKind::kGroundUp)) {
+      ranges[RangingMethod::kGroundUp] = curve(CurveKind::kGroundUp, row_up_px) + up_ahead_m;
+    }
+  }
+  if (down && up) {
+    ranges[RangingMethod::kStereoGeometric] = StereoRanging(params).Triangulate(u, row_down_px, u, row_up_px).range_m;
+    if (section.HasCurve(CurveKind::kStereo)) ranges[RangingMethod::kStereoCurve] = curve(CurveKind::kStereo, row_up_px - row_down_px);
+  }
+  return ranges;
+}
+
 BandChoice ChooseByBand(const RangingSection& section, const std::map<RangingMethod, double>& candidates_m) {
   BandChoice choice;
   std::vector<double> finite;

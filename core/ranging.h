@@ -225,6 +225,16 @@ struct RangingSection {
 // fallback alone.
 BandChoice ChooseByBand(const RangingSection& section, const std::map<RangingMethod, double>& candidates_m);
 
+// Every runtime method's range of one obstacle placement square ahead (a
+// calibration frame): seen at row `row_down_px` of the down image and / or
+// `row_up_px` of the up image (NaN: not seen) in column `u`, each range from
+// the down camera (an up range plus the up camera's offset ahead of the down
+// one). Curve methods only when the section has their curve (NaN outside its
+// valid rows, as at runtime); stereo only when both rows are given. The
+// candidates ChooseByBand takes.
+std::map<RangingMethod, double> PlacementRanges(const RobotParams& params, const RangingSection& section, double u,
+                                                double row_down_px, double row_up_px);
+
 // Parses and validates a "ranging" section (`json` is the section's value).
 RangingSection RangingSectionFromJson(const Json& json, const std::string& file);
 // params.sections["ranging"], or an empty section (no curves, no tables) when absent.

@@ -13,6 +13,7 @@
 #include "core/ranging.h"
 #include "core/scan_poses.h"
 #include "core/scan_set.h"
+#include "core/step_perception.h"
 #include "core/target_finding.h"
 
 namespace rovio {
@@ -29,124 +30,6 @@ cv::Mat LoadFrameImage(const Dataset& dataset, const Frame& frame, const RobotPa
   }
   return image;
 }
-
-struct MethodSet {
-  RangingMethod down, up, stereo;
-  std::vector<RangingMethod> used;
-};
-
-MethodSet MethodsFor(const MapperOptions& options) {
-  const bool curves = options.models == RangeModels::kCurves;
-  MethodSet m;
-  m.down = curves ? RangingMethod::kGroundDown : RangingMethod::kFlatFloorDown;
-  m.up = curves ? RangingMethod::kGroundUp : RangingMethod::kFlatFloorUp;
-  m.stereo = curves ? RangingMethod::kStereoCurve : RangingMethod::kStereoGeometric;
-  switch (options.fusion) {
-    case FusionRule::kDown: m.used = {m.down}; break;
-    case FusionRule::kUp: m.used = {m.up}; break;
-    case FusionRule::kStereo: m.used = {m.stereo}; break;
-    case FusionRule::kHeads: m.used = {m.down, m.up}; break;
-    default: m.used = {m.down, m.up, m.stereo}; break;
-  }
-  return m;
-}
-
-bool Uses(const MethodSet& m, RangingMethod method) {
-  return std::find(m.used.begin(), m.used.end(), method) != m.used.end();
-}
-
-// Everything the runtime needs that does not change between frames.
-class StepPerception {
- public:
-  StepPerception(const RobotParams& params, const std::string& params_file, const MapperOptions& options)
-      : params_(params),
-        options_(options),
-        methods_(MethodsFor(options)),
-        ranger_(params, LoadRangingSection(params, params_file), options.ranging),
-        layout_(SegmentLayoutOf(params, options.segments)),
-        flat_down_(params, Head::kDown),
-        flat_up_(params, Head::kUp) {
-    // A curve method needs its curve: fail now, before any image is read.
-    for (RangingMethod method : methods_.used) {
-      const std::vector<double> none(params.width, std::numeric_limits<double>::quiet_NaN());
-      ranger_.Range(method, none, none);
-    }
-    const ShiftRange shifts = StereoShiftRange(params, 0.25, 6.0);
-    stereo_.min_shift_px = shifts.min_px;
-    stereo_.max_shift_px = shifts.max_px;
-    stereo_.edges = options.edges;
-    down_edges_.edges = options.edges;
-    down_edges_.ignore_bottom_rows = options.false_edge_rows;
-    up_edges_.edges = options.edges;
-    floor_ = options.floor;
-  }
-
-  struct Observation {
-    std::vector<ColumnRanges> columns;  // one per used method
-    FusedSegments fused;
-    std::vector<double> down_ranges_m;  // per column of each image, from its own camera
-    std::vector<double> up_ranges_m;    // (parallax hints for the rotation estimator)
-    std::vector<double> down_rows_px;   // the boundary rows they come from
-    std::vector<double> up_rows_px;
-  };
-
-  Observation Observe(const cv::Mat& down, const cv::Mat& up) const {
-    std::vector<double> rows_down, rows_up, stereo_down, stereo_up;
-    if (options_.obstacles == ObstacleMethod::kEdges && Uses(methods_, methods_.stereo)) {
-      const StereoEdgeMatch match = MatchStereoEdges(up, down, stereo_);
-      rows_down = LowestEdgeRows(match.down_edges, options_.false_edge_rows, true);
-      rows_up = match.row_up_px;
-      stereo_down = match.row_down_px;
-      stereo_up = match.row_up_px;
-    } else if (options_.obstacles == ObstacleMethod::kEdges) {
-      rows_down = FindEdgeBoundary(down, down_edges_).row_px;
-      if (Uses(methods_, methods_.up)) rows_up = FindEdgeBoundary(up, up_edges_).row_px;
-    } else {
-      rows_down = SegmentFloor(down, floor_).row_px;
-      rows_up = SegmentFloor(up, floor_).row_px;
-      stereo_down = rows_down;
-      stereo_up = rows_up;
-    }
-    Observation out;
-    std::vector<SegmentRanges> segments;
-    for (RangingMethod method : methods_.used) {
-      const bool stereo = method == methods_.stereo;
-      ColumnRanges columns = ranger_.Range(method, stereo ? stereo_down : rows_down, stereo ? stereo_up : rows_up);
-      segments.push_back(SegmentColumns(columns, layout_));
-      out.columns.push_back(std::move(columns));
-    }
-    if (options_.fusion == FusionRule::kPaper) {
-      out.fused = FusePaperRule(segments[0], segments[1], segments[2], ranger_.ranging());
-    } else if (options_.fusion == FusionRule::kBands) {
-      out.fused = FuseByBands(segments, ranger_.ranging());
-    } else {
-      out.fused = FuseInverseVariance(segments, ranger_.ranging());
-    }
-    if (rows_up.empty()) rows_up = FindEdgeBoundary(up, up_edges_).row_px;
-    // The down head's own flat-floor ranges: those of its flat-floor method when
-    // it ran (the same computation, from the same rows), else computed here.
-    const auto down_flat = std::find_if(out.columns.begin(), out.columns.end(),
-                                        [](const ColumnRanges& c) { return c.method == RangingMethod::kFlatFloorDown; });
-    out.down_ranges_m = down_flat != out.columns.end() ? down_flat->range_m : flat_down_.ColumnRangesM(rows_down);
-    out.up_ranges_m = flat_up_.ColumnRangesM(rows_up);
-    out.down_rows_px = std::move(rows_down);
-    out.up_rows_px = std::move(rows_up);
-    return out;
-  }
-
- private:
-  RobotParams params_;
-  MapperOptions options_;
-  MethodSet methods_;
-  ColumnRanger ranger_;
-  SegmentLayout layout_;
-  FlatFloorRanging flat_down_;
-  FlatFloorRanging flat_up_;
-  StereoEdgeOptions stereo_;
-  EdgeBoundaryOptions down_edges_;
-  EdgeBoundaryOptions up_edges_;
-  FloorSegmentationOptions floor_;
-};
 
 Pose2D PoseFromTruth(const FramePose& truth) { return {truth.x_m, truth.y_m, DegToRad(truth.yaw_deg)}; }
 
@@ -257,7 +140,7 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
   }
   OccupancyGridOptions grid_options = options.grid;
   grid_options.max_range_m = options.max_range_m;
-  MapResult result{OccupancyGrid(options.cell_m, grid_options), {}, {}};
+  MapResult result{OccupancyGrid(options.cell_m, grid_options), {}, {}, {}, {}, {}};
   std::vector<Eigen::Vector2d> map_points;  // hits of the stations mapped so far
   const Eigen::Vector2d camera_xy = CameraToRobot(params.down).translation().head<2>();
 
@@ -268,9 +151,15 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
     std::vector<cv::Mat> down(n), up(n);
     std::vector<StepPerception::Observation> observations(n);
     for (int k = 0; k < n; ++k) {
-      down[k] = LoadFrameImage(dataset, *station.steps[k].down, params);
-      up[k] = LoadFrameImage(dataset, *station.steps[k].up, params);
-      observations[k] = perception.Observe(down[k], up[k]);
+      {
+        const ScopedStageTimer timer(&result.timing, "decode");
+        down[k] = LoadFrameImage(dataset, *station.steps[k].down, params);
+      }
+      {
+        const ScopedStageTimer timer(&result.timing, "decode");
+        up[k] = LoadFrameImage(dataset, *station.steps[k].up, params);
+      }
+      observations[k] = perception.Observe(down[k], up[k], &result.timing);
     }
     StationResult station_result;
     station_result.station = station.station;
@@ -285,9 +174,11 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
       if (station.steps[k].down->pose_truth) s.truth = station.steps[k].down->pose_truth;
       if (options.commanded_rotation) {
         s.rotation_source = "commanded";
+        s.turn_used_rad = commanded;
         turns[k] = {commanded, 0.0};
         continue;
       }
+      const ScopedStageTimer rotation_timer(&result.timing, "rotation");
       RotationHints hints;
       hints.predicted_yaw_rad = commanded;
       for (const Attempt& attempt : estimators) {
@@ -310,6 +201,7 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
         const double variance = s.rotation.inliers > 0 ? std::pow(1.4826 * spread, 2) / s.rotation.inliers
                                                        : std::pow(DegToRad(0.25), 2);
         turns[k] = {s.rotation.yaw_rad, std::max(variance, 1e-10)};
+        s.turn_used_rad = s.rotation.yaw_rad;
       } else {
         s.rotation_source = "commanded";
         ++station_result.rotation_fallbacks;
@@ -319,6 +211,7 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
         // without a measurement it takes the loop's residual.
         const double sigma_deg = next == 0 ? 90.0 : 3.0;
         turns[k] = {commanded, DegToRad(sigma_deg) * DegToRad(sigma_deg)};
+        s.turn_used_rad = commanded;
       }
     }
     const LoopCorrectedHeadings headings = CorrectLoop(turns);
@@ -365,8 +258,12 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
       s.segments = observations[k].fused;
       s.origin_world = Eigen::Vector2d(s.pose.x_m, s.pose.y_m) + Eigen::Rotation2Dd(s.pose.yaw_rad) * camera_xy;
       s.rays = RaysOf(observations[k], s.pose, options);
-      result.grid.InsertScan(s.origin_world, s.rays);
+      {
+        const ScopedStageTimer timer(&result.timing, "grid");
+        result.grid.InsertScan(s.origin_world, s.rays);
+      }
       if (target_finder) {
+        const ScopedStageTimer timer(&result.timing, "targets");
         AddSightings(*target_finder, down[k], Head::kDown, &observations[k].down_rows_px, s, options, result.sightings);
         AddSightings(*target_finder, up[k], Head::kUp, &observations[k].up_rows_px, s, options, result.sightings);
       }

@@ -23,6 +23,7 @@
 #include "core/scan_matching.h"
 #include "core/scan_targets.h"
 #include "core/segments.h"
+#include "core/stage_timing.h"
 
 namespace rovio {
 
@@ -86,6 +87,9 @@ struct StepResult {
   std::optional<FramePose> truth;    // pose_truth when the dataset has it
   RotationEstimate rotation;         // from this step's image to the next one's
   std::string rotation_source;       // "vision down", "vision up", "commanded", "oracle"
+  // The turn to the next step's image that the loop correction was given: the
+  // measured one, or the command when nothing was measured (radians).
+  double turn_used_rad = std::numeric_limits<double>::quiet_NaN();
   FusedSegments segments;            // robot frame, from the down camera
   Eigen::Vector2d origin_world = Eigen::Vector2d::Zero();  // ray origin: the down camera
   std::vector<RayEnd> rays;          // world frame
@@ -107,6 +111,9 @@ struct MapResult {
   std::vector<StepResult> steps;
   std::vector<TargetSighting> sightings;  // empty without a "colors" section
   std::vector<MapTarget> targets;
+  // Per stage ("decode" per image; "obstacles", "ranging", "grid", "targets"
+  // per step; "rotation" per measured pair), for reports only.
+  StageTimes timing;
 };
 
 // Throws InputError for a missing or unreadable image, an image of another size

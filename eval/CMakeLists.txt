@@ -1,4 +1,14 @@
-# eval: accuracy metrics against the synthetic world's ground truth.
-add_library(rovio_eval map_metrics.cc)
+# eval: every accuracy metric against truth (synthetic or measured); OpenCV, Eigen and nlohmann-json only.
+add_library(rovio_eval
+  error_stats.cc
+  range_error.cc
+  rotation_error.cc
+  map_comparison.cc
+  map_result_comparison.cc
+  color_metrics.cc
+  map_metrics.cc
+  # rovio evaluate: every section against the dataset's truth
+  evaluation.cc
+)
 add_library(rovio::eval ALIAS rovio_eval)
 target_link_libraries(rovio_eval PUBLIC rovio::core)

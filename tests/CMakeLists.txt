@@ -47,3 +47,10 @@ rovio_add_test(color_training_test color_training_test.cc rovio::classify rovio:
 rovio_add_test(target_finding_test target_finding_test.cc rovio::classify rovio::datasets)
 rovio_add_test(classify_cli_test classify_cli_test.cc rovio::classify rovio::datasets)
 add_dependencies(classify_cli_test rovio)  # runs `rovio train-colors` and `rovio classify`
+rovio_add_test(eval_metrics_test eval_metrics_test.cc rovio::eval)
+# Reports (reports/): CSV, Markdown and HTML rendering, gnuplot figures, and the page in a headless browser.
+rovio_add_test(reports_test reports_test.cc rovio::reports)
+rovio_add_test(report_browser_test report_browser_test.cc rovio::reports Threads::Threads)
+# rovio evaluate and rovio report compare (eval/, reports/): the commands, their outputs, the report in a browser.
+rovio_add_test(evaluate_cli_test evaluate_cli_test.cc rovio::eval rovio::datasets Threads::Threads)
+add_dependencies(evaluate_cli_test rovio)  # runs `rovio evaluate`, `rovio train-colors`, `rovio report compare`

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -162,6 +163,18 @@ TEST_F(CalibrateCli, OtherBadInput) {
   ExpectBadInput(Hand() + " --points " + ShellQuote(csv) + " --hfov-deg 200", "--hfov-deg", "outside [1, 179]");
 }
 
+// --report draws its figures with gnuplot: without it the command stops at
+// once (one line, exit 2, nothing written); without --report it is not needed.
+TEST_F(CalibrateCli, ReportWithoutGnuplotIsOneLineAndNothingWritten) {
+  const std::string csv = WritePoints("good.csv", GoodPoints());
+  const ScopedEnvironment no_gnuplot("ROVIO_GNUPLOT", (dir_ / "no-such-gnuplot").string());
+  ExpectBadInput(Hand() + " --points " + ShellQuote(csv) + " --no-chessboard", "gnuplot", "not found");
+  const CommandResult r =
+      Run("calibrate " + Hand() + " --points " + ShellQuote(csv) + " --no-chessboard --quiet --out " + ShellQuote(Params()));
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(Params()));
+}
+
 TEST_F(CalibrateCli, HandRecordedPointsGiveTheRobotsParameterFile) {
   const std::string csv = WritePoints("good.csv", GoodPoints());
   const CommandResult r = Run("calibrate " + Hand() + " --points " + ShellQuote(csv) +
@@ -183,9 +196,34 @@ TEST_F(CalibrateCli, HandRecordedPointsGiveTheRobotsParameterFile) {
   const RangingSection section = LoadRangingSection(fitted, Params());
   EXPECT_FALSE(section.bands.empty());
   EXPECT_TRUE(fs::exists(fs::path(Report()) / "calibration.json"));
-  EXPECT_TRUE(fs::exists(fs::path(Report()) / "calibration.png"));
+  EXPECT_FALSE(fs::exists(fs::path(Report()) / "calibration.png")) << "the OpenCV picture is gone";
   const Json report = ReadJsonFile((fs::path(Report()) / "calibration.json").string());
   EXPECT_EQ(report["hfov"]["source"], "focal_length");
+  // The report for people: the fitted focal length and the papers' figures.
+  const std::string markdown = ReadText(fs::path(Report()) / "report.md");
+  char fy[32];
+  std::snprintf(fy, sizeof fy, "| fy | %.2f |", fitted.camera.fy);
+  EXPECT_TRUE(Contains(markdown, fy)) << fy << "\n" << markdown;
+
+  const std::string html = ReadText(fs::path(Report()) / "report.html");
+  EXPECT_TRUE(Contains(html, "<svg")) << "figures are inline";
+  EXPECT_FALSE(Contains(html, "src=\"http")) << "self-contained";
+  for (const char* table : {"parameters", "heads", "curves", "rejected_frames", "cross_validation", "test_split"}) {
+    EXPECT_TRUE(fs::exists(fs::path(Report()) / "tables" / (std::string(table) + ".csv"))) << table;
+  }
+  const std::string parameters = ReadText(fs::path(Report()) / "tables" / "parameters.csv");
+  EXPECT_EQ(parameters.rfind("parameter,value,standard error,unit,from\n", 0), 0u) << parameters;
+  // Exact points: every rejected-frames row would be a mistake; the CSV has its header only.
+  EXPECT_EQ(ReadText(fs::path(Report()) / "tables" / "rejected_frames.csv"), "frame,stage,reason\n");
+  // Hand points have no test split: each paper band's summary line is "not
+  // measurable", with the first paper's figure and the target beside it.
+  EXPECT_TRUE(Contains(markdown, "| not measurable | test split under 2 ft: no test placement (paper 1-2 in, target < 1 in) |"))
+      << markdown;
+  EXPECT_TRUE(Contains(markdown, "test split 3-4 ft: no test placement (paper 3-4 in, target < 2 in)")) << markdown;
+  for (const char* figure : {"base_rows", "cv_range_error", "predicted_error", "test_range_error"}) {
+    const std::string svg = ReadText(fs::path(Report()) / "figures" / (std::string(figure) + ".svg"));
+    EXPECT_NE(svg.find("<svg"), std::string::npos) << figure;
+  }
   // Without --quiet there is progress on stderr.
   fs::remove(Params());
   const CommandResult loud =

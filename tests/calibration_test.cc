@@ -14,7 +14,7 @@
 #include <fstream>
 #include <random>
 
-#include "calib/base_row_extraction.h"
+#include "core/base_row_extraction.h"
 #include "calib/calibration.h"
 #include "calib/floor_model_fit.h"
 #include "calib/hfov_calibration.h"
@@ -23,6 +23,7 @@
 #include "core/dataset.h"
 #include "core/ranging.h"
 #include "datasets/synth.h"
+#include "tests/command_line_util.h"
 #include "tests/dataset_cache.h"
 #include "tests/test_util.h"
 
@@ -450,8 +451,15 @@ TEST_P(CalibrationPipelineTest, RecoversRobotBAndRangesTheTestSplitBetterThanThe
                           "test_split", "predicted_error_m"}) {
     EXPECT_TRUE(report.contains(key)) << key;
   }
-  const cv::Mat picture = cv::imread((out / "report/calibration.png").string());
-  EXPECT_EQ(picture.cols, 1460);
+  // The report for people (calib/calibration_report.h): the test split against the papers' figures.
+  const std::string markdown = ReadText(out / "report/report.md");
+  for (const PaperBand& band : r.paper_bands) {
+    EXPECT_NE(markdown.find("test split " + band.label + ": max error "), std::string::npos) << band.label;
+  }
+  EXPECT_NE(markdown.find("(paper 1-2 in, target < 1 in)"), std::string::npos) << markdown;
+  EXPECT_TRUE(fs::exists(out / "report/report.html"));
+  EXPECT_TRUE(fs::exists(out / "report/figures/base_rows.svg"));
+  EXPECT_TRUE(fs::exists(out / "report/tables/truth.csv"));
   fs::remove_all(out);
 }
 

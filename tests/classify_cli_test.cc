@@ -61,6 +61,55 @@ class ClassifyCli : public CommandLineTest {
     return Path(name);
   }
 
+  // The report of a training with --no-knn: per classifier the per-class
+  // table, the confusion heat map, the IoU per image; the picture embedded.
+  void ExpectReport(const std::string& report, const Json& metrics) const {
+    const fs::path dir(report);
+    // colors.json: F1 and IoU of each class from its own confusion rows.
+    const Json& table = metrics["held_out"]["table"];
+    const Json& rows = table["confusion"]["rows_truth_columns_predicted"];
+    const std::vector<std::string> labels = table["confusion"]["labels"];
+    for (size_t l = 1; l < labels.size(); ++l) {
+      double tp = rows[l][l], truth = 0.0, predicted = 0.0;
+      for (size_t k = 0; k < labels.size(); ++k) truth += rows[l][k].get<double>(), predicted += rows[k][l].get<double>();
+      const double fp = predicted - tp, fn = truth - tp;
+      const Json& c = table["classes"][labels[l]];
+      EXPECT_NEAR(c["iou"].get<double>(), tp / (tp + fp + fn), 1e-12) << labels[l];
+      EXPECT_NEAR(c["f1"].get<double>(), 2 * tp / (2 * tp + fp + fn), 1e-12) << labels[l];
+    }
+    // Per image: one entry per held-out frame of the manifest.
+    size_t held_out = 0;
+    const Dataset dataset = LoadDataset(colors_);
+    for (const Frame* f : dataset.FramesOfSet("colors")) held_out += f->split == "test";
+    ASSERT_GT(held_out, 0u);
+    EXPECT_EQ(table["per_image"]["images"].size(), held_out);
+    EXPECT_EQ(metrics["held_out"]["svm"]["per_image"]["images"].size(), held_out);
+    const double mean = table["per_image"]["mean_image_iou"];
+    EXPECT_GT(mean, 0.8);
+    EXPECT_LE(mean, 1.0);
+
+    const std::string markdown = ReadText(dir / "report.md");
+    EXPECT_TRUE(Contains(markdown, "## Held out: colour table")) << markdown;
+    EXPECT_TRUE(Contains(markdown, "## Held out: SVM")) << markdown;
+    EXPECT_FALSE(Contains(markdown, "kNN baseline")) << "--no-knn";
+    EXPECT_TRUE(Contains(markdown, "(paper SVM 98.5 %)")) << markdown;
+    for (const char* classifier : {"table", "svm"}) {
+      const std::string prefix = classifier;
+      const std::string classes = ReadText(dir / "tables" / (prefix + "_colors_classes.csv"));
+      EXPECT_EQ(classes.rfind("class,support (px),precision,recall,IoU,F1,accuracy\nbackground,", 0), 0u) << classes;
+      EXPECT_TRUE(Contains(classes, "\ncone,")) << classes;
+      EXPECT_TRUE(Contains(classes, "\ntag,")) << classes;
+      for (const char* figure : {"_colors_confusion.svg", "_colors_image_iou.svg"}) {
+        EXPECT_NE(ReadText(dir / "figures" / (prefix + figure)).find("<svg"), std::string::npos) << prefix << figure;
+      }
+    }
+    EXPECT_FALSE(fs::exists(dir / "tables" / "knn_colors_classes.csv"));
+    EXPECT_TRUE(fs::exists(dir / "tables" / "grid_search.csv"));
+    EXPECT_FALSE(cv::imread((dir / "figures" / "colors.png").string()).empty());
+    const std::string html = ReadText(dir / "report.html");
+    EXPECT_TRUE(Contains(html, "data:image/png;base64,")) << "colors.png embedded";
+  }
+
   std::string colors_;
   std::string truth_params_;
 };
@@ -93,6 +142,7 @@ TEST_F(ClassifyCli, TrainsThenClassifies) {
   const Json metrics = ReadJsonFile((fs::path(report) / "colors.json").string());
   EXPECT_GE(metrics["held_out"]["table"]["pixel_accuracy"].get<double>(), 0.995);
   EXPECT_FALSE(cv::imread((fs::path(report) / "colors.png").string()).empty());
+  ExpectReport(report, metrics);
 
   // Two held-out frames, one per head.
   const Dataset dataset = LoadDataset(colors_);
@@ -119,6 +169,16 @@ TEST_F(ClassifyCli, TrainsThenClassifies) {
   ASSERT_EQ(targets["images"].size(), 1u);
   EXPECT_EQ(targets["head"], "down");
   EXPECT_TRUE(targets["images"][0]["targets"].is_array());
+}
+
+// --report draws its figures with gnuplot: without it train-colors stops before
+// training (one line, exit 2, nothing written).
+TEST_F(ClassifyCli, ReportWithoutGnuplotIsOneLineAndNothingWritten) {
+  const ScopedEnvironment no_gnuplot("ROVIO_GNUPLOT", Path("no-such-gnuplot"));
+  const std::string err = ExpectBadInput("train-colors " + ShellQuote(colors_) + " --params " +
+                                         ShellQuote(truth_params_) + " --out " + ShellQuote(Path("out.params.json")) +
+                                         " --report " + ShellQuote(Path("out_report")) + " --quiet");
+  EXPECT_TRUE(Contains(err, "rovio: gnuplot: not found")) << err;
 }
 
 TEST_F(ClassifyCli, RefusesACorruptColourTable) {

@@ -102,6 +102,21 @@ class ScopedTestFolder {
   std::filesystem::path path_;
 };
 
+// Sets an environment variable for the commands run while it lives (e.g.
+// ROVIO_GNUPLOT, to run them as if gnuplot were missing), then unsets it.
+class ScopedEnvironment {
+ public:
+  ScopedEnvironment(std::string name, const std::string& value) : name_(std::move(name)) {
+    setenv(name_.c_str(), value.c_str(), 1);
+  }
+  ~ScopedEnvironment() { unsetenv(name_.c_str()); }
+  ScopedEnvironment(const ScopedEnvironment&) = delete;
+  ScopedEnvironment& operator=(const ScopedEnvironment&) = delete;
+
+ private:
+  std::string name_;
+};
+
 // Runs `binary ARGS` with stdin from /dev/null; the captured output goes through files in `scratch`.
 inline CommandResult RunCommand(const std::filesystem::path& binary, const std::string& args,
                                 const std::filesystem::path& scratch) {

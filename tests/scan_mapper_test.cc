@@ -13,6 +13,7 @@
 #include "core/dataset.h"
 #include "core/edge_boundary.h"
 #include "core/ranging.h"
+#include "core/ros_map.h"
 #include "core/scan_mapper.h"
 #include "datasets/synth.h"
 #include "eval/map_metrics.h"
@@ -97,6 +98,38 @@ TEST_F(CleanScanTest, MapLiesOnTheTrueFootprints) {
   const StepResult& second = *std::find_if(result.steps.begin(), result.steps.end(), [](const StepResult& s) { return s.station == 1; });
   EXPECT_NEAR(second.pose.x_m, second.truth->x_m, 0.05);
   EXPECT_NEAR(second.pose.y_m, second.truth->y_m, 0.05);
+}
+
+// rovio-mapper's scan.json "metrics" (eval/map_result_comparison.h): its
+// accuracy is the mean distance of the map's occupied cells to the true
+// footprints, which eval/map_metrics' MeasureMapError computes independently
+// (OpenCV's pointPolygonTest on the scene_truth JSON) from the occupied cells of
+// the map.yaml / map.pgm the same run wrote (measured: 2e-9 m apart).
+TEST_F(CleanScanTest, MapperWritesMetricsAgainstTheTruth) {
+  const ScopedTestFolder scratch("rovio_mapper_metrics");
+  const std::string out = (scratch.path() / "map").string();
+  const CommandResult r = RunCommand(AppBinary("rovio-mapper"),
+                                     "--params " + ShellQuote(*params_path_) + " --scan " + ShellQuote(dir_->string()) +
+                                         " --out " + ShellQuote(out),
+                                     scratch.path());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(Contains(r.err, "rovio-mapper: map against scene_truth: accuracy ")) << r.err;
+  const Json metrics = ReadJsonFile((fs::path(out) / "scan.json").string()).at("metrics");
+  const double accuracy = metrics.at("accuracy_m").get<double>();
+  ASSERT_TRUE(std::isfinite(accuracy));
+  EXPECT_LE(accuracy, 0.05);  // as MapLiesOnTheTrueFootprints asks of the same scan
+  EXPECT_GE(accuracy, 0.0);
+  EXPECT_EQ(metrics.at("stations_seen_from"), "pose_truth");
+  EXPECT_TRUE(std::isfinite(metrics.at("completeness_m").get<double>()));
+  EXPECT_TRUE(metrics.at("f1").contains("0.10"));
+
+  const std::vector<Eigen::Vector2d> occupied =
+      RosMapToGrid(LoadRosMap((fs::path(out) / "map.yaml").string())).OccupiedCentres();
+  const MapError independent = MeasureMapError(occupied, dataset_->scene_truth);
+  EXPECT_EQ(metrics.at("occupied_cells").get<int>(), independent.cells);
+  // MeasureMapError works in float (cv::Point2f for pointPolygonTest): a point
+  // a few metres out is rounded by up to ~3e-7 m; CompareMap works in double.
+  EXPECT_NEAR(accuracy, independent.mean_m, 1e-6);
 }
 
 // Errors of the turns measured from the images (not those taken from the

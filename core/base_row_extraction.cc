@@ -1,4 +1,4 @@
-#include "calib/base_row_extraction.h"
+#include "core/base_row_extraction.h"
 
 #include <opencv2/imgcodecs.hpp>
 

@@ -1,0 +1,109 @@
+#include "core/step_perception.h"
+
+#include <algorithm>
+#include <limits>
+#include <optional>
+
+namespace rovio {
+namespace {
+
+bool Uses(const MethodSet& m, RangingMethod method) {
+  return std::find(m.used.begin(), m.used.end(), method) != m.used.end();
+}
+
+}  // namespace
+
+MethodSet MethodsFor(const MapperOptions& options) {
+  const bool curves = options.models == RangeModels::kCurves;
+  MethodSet m;
+  m.down = curves ? RangingMethod::kGroundDown : RangingMethod::kFlatFloorDown;
+  m.up = curves ? RangingMethod::kGroundUp : RangingMethod::kFlatFloorUp;
+  m.stereo = curves ? RangingMethod::kStereoCurve : RangingMethod::kStereoGeometric;
+  switch (options.fusion) {
+    case FusionRule::kDown: m.used = {m.down}; break;
+    case FusionRule::kUp: m.used = {m.up}; break;
+    case FusionRule::kStereo: m.used = {m.stereo}; break;
+    case FusionRule::kHeads: m.used = {m.down, m.up}; break;
+    default: m.used = {m.down, m.up, m.stereo}; break;
+  }
+  return m;
+}
+
+StepPerception::StepPerception(const RobotParams& params, const std::string& params_file,
+                               const MapperOptions& options)
+    : params_(params),
+      options_(options),
+      methods_(MethodsFor(options)),
+      ranger_(params, LoadRangingSection(params, params_file), options.ranging),
+      layout_(SegmentLayoutOf(params, options.segments)),
+      flat_down_(params, Head::kDown),
+      flat_up_(params, Head::kUp) {
+  // A curve method needs its curve: fail now, before any image is read.
+  for (RangingMethod method : methods_.used) {
+    const std::vector<double> none(params.width, std::numeric_limits<double>::quiet_NaN());
+    ranger_.Range(method, none, none);
+  }
+  const ShiftRange shifts = StereoShiftRange(params, 0.25, 6.0);
+  stereo_.min_shift_px = shifts.min_px;
+  stereo_.max_shift_px = shifts.max_px;
+  stereo_.edges = options.edges;
+  down_edges_.edges = options.edges;
+  down_edges_.ignore_bottom_rows = options.false_edge_rows;
+  up_edges_.edges = options.edges;
+  floor_ = options.floor;
+}
+
+StepPerception::Observation StepPerception::Observe(const cv::Mat& down, const cv::Mat& up,
+                                                    StageTimes* timing) const {
+  std::vector<double> rows_down, rows_up, stereo_down, stereo_up;
+  std::optional<ScopedStageTimer> obstacles_timer(std::in_place, timing, "obstacles");
+  if (options_.obstacles == ObstacleMethod::kEdges && Uses(methods_, methods_.stereo)) {
+    const StereoEdgeMatch match = MatchStereoEdges(up, down, stereo_);
+    rows_down = LowestEdgeRows(match.down_edges, options_.false_edge_rows, true);
+    rows_up = match.row_up_px;
+    stereo_down = match.row_down_px;
+    stereo_up = match.row_up_px;
+  } else if (options_.obstacles == ObstacleMethod::kEdges) {
+    rows_down = FindEdgeBoundary(down, down_edges_).row_px;
+    if (Uses(methods_, methods_.up)) rows_up = FindEdgeBoundary(up, up_edges_).row_px;
+  } else {
+    rows_down = SegmentFloor(down, floor_).row_px;
+    rows_up = SegmentFloor(up, floor_).row_px;
+    stereo_down = rows_down;
+    stereo_up = rows_up;
+  }
+  // The up head's boundary also serves the rotation estimator's hints.
+  if (rows_up.empty()) rows_up = FindEdgeBoundary(up, up_edges_).row_px;
+  obstacles_timer.reset();
+  const ScopedStageTimer ranging_timer(timing, "ranging");
+  Observation out;
+  std::vector<SegmentRanges> segments;
+  for (RangingMethod method : methods_.used) {
+    const bool stereo = method == methods_.stereo;
+    ColumnRanges columns = ranger_.Range(method, stereo ? stereo_down : rows_down, stereo ? stereo_up : rows_up);
+    segments.push_back(SegmentColumns(columns, layout_));
+    out.columns.push_back(std::move(columns));
+  }
+  if (options_.fusion == FusionRule::kPaper) {
+    out.fused = FusePaperRule(segments[0], segments[1], segments[2], ranger_.ranging());
+  } else if (options_.fusion == FusionRule::kBands) {
+    out.fused = FuseByBands(segments, ranger_.ranging());
+  } else {
+    out.fused = FuseInverseVariance(segments, ranger_.ranging());
+  }
+  // The down head's own flat-floor ranges: those of its flat-floor method when
+  // it ran (the same computation, from the same rows), else computed here.
+  const auto down_flat = std::find_if(out.columns.begin(), out.columns.end(),
+                                      [](const ColumnRanges& c) { return c.method == RangingMethod::kFlatFloorDown; });
+  out.down_ranges_m = down_flat != out.columns.end() ? down_flat->range_m : flat_down_.ColumnRangesM(rows_down);
+  out.up_ranges_m = flat_up_.ColumnRangesM(rows_up);
+  out.down_rows_px = std::move(rows_down);
+  out.up_rows_px = std::move(rows_up);
+  if (Uses(methods_, methods_.stereo)) {
+    out.stereo_down_rows_px = std::move(stereo_down);
+    out.stereo_up_rows_px = std::move(stereo_up);
+  }
+  return out;
+}
+
+}  // namespace rovio
