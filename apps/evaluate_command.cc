@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "apps/provenance.h"
+#include "core/allocator_tuning.h"
 #include "core/atomic_file.h"
 #include "core/dataset.h"
 #include "core/error.h"
@@ -115,6 +116,7 @@ void RegisterEvaluateCommand(CLI::App& app) {
       throw InputError("", "gnuplot", "not found: the report's plots need it (install gnuplot-nox)");
     }
     if (!args->quiet) options.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+    ReuseFreedImageMemory();  // as rovio-mapper: image-sized temporaries without page faults
     const Dataset dataset = LoadDataset(args->dataset);
     const RobotParams params = LoadRobotParams(args->params);
     const Evaluation evaluation = Evaluate(dataset, params, args->params, options);

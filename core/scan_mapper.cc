@@ -96,8 +96,18 @@ void AddSightings(const TargetFinder& finder, const cv::Mat& image, Head head, c
 
 }  // namespace
 
+struct ScanPerceptionCache::Impl {
+  bool filled = false;
+  // Per station (in scan order), per step.
+  std::vector<std::vector<cv::Mat>> down, up;
+  std::vector<std::vector<StepPerception::Observation>> observations;
+};
+
+ScanPerceptionCache::ScanPerceptionCache() : impl_(std::make_unique<Impl>()) {}
+ScanPerceptionCache::~ScanPerceptionCache() = default;
+
 MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::string& params_file,
-                  const MapperOptions& options) {
+                  const MapperOptions& options, ScanPerceptionCache* cache) {
   const std::vector<ScanStation> stations = GroupScan(dataset, {Head::kDown, Head::kUp});
   if (options.oracle) {
     for (const Frame* frame : dataset.FramesOfSet("scan")) {
@@ -144,13 +154,20 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
   std::vector<Eigen::Vector2d> map_points;  // hits of the stations mapped so far
   const Eigen::Vector2d camera_xy = CameraToRobot(params.down).translation().head<2>();
 
+  const bool reuse = cache && cache->impl().filled;
   Pose2D station_start;  // station 0 starts at the world origin
-  for (const ScanStation& station : stations) {
+  for (size_t station_index = 0; station_index < stations.size(); ++station_index) {
+    const ScanStation& station = stations[station_index];
     const int n = static_cast<int>(station.steps.size());
     // Observe every step and measure every turn (k -> k + 1, and the closing N-1 -> 0).
     std::vector<cv::Mat> down(n), up(n);
     std::vector<StepPerception::Observation> observations(n);
-    for (int k = 0; k < n; ++k) {
+    if (reuse) {
+      down = cache->impl().down.at(station_index);
+      up = cache->impl().up.at(station_index);
+      observations = cache->impl().observations.at(station_index);
+    }
+    for (int k = 0; k < n && !reuse; ++k) {
       {
         const ScopedStageTimer timer(&result.timing, "decode");
         down[k] = LoadFrameImage(dataset, *station.steps[k].down, params);
@@ -160,6 +177,11 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
         up[k] = LoadFrameImage(dataset, *station.steps[k].up, params);
       }
       observations[k] = perception.Observe(down[k], up[k], &result.timing);
+    }
+    if (cache && !reuse) {
+      cache->impl().down.push_back(down);
+      cache->impl().up.push_back(up);
+      cache->impl().observations.push_back(observations);
     }
     StationResult station_result;
     station_result.station = station.station;
@@ -290,6 +312,7 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
     // heading, so the next station's move starts from station_start.
     result.stations.push_back(station_result);
   }
+  if (cache) cache->impl().filled = true;
   result.targets = ClusterSightings(result.sightings, options.target_cluster_m, options.target_min_sightings);
   return result;
 }

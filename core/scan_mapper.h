@@ -9,6 +9,7 @@
 // refined by matching its scan against the map built so far.
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -116,10 +117,31 @@ struct MapResult {
   StageTimes timing;
 };
 
+// The decoded images and the per-step perception (obstacle boundaries, ranges)
+// of a scan, shared by MapScan runs that differ only in how turns are measured
+// (rovio evaluate maps once per turn estimator). The first run given an empty
+// cache fills it; later runs, concurrent ones too, only read it. Valid only
+// for runs with the same dataset, parameters and perception settings
+// (obstacles, edges, floor, ranging, models, fusion, segments): the caller's
+// promise.
+class ScanPerceptionCache {
+ public:
+  ScanPerceptionCache();
+  ~ScanPerceptionCache();
+  ScanPerceptionCache(const ScanPerceptionCache&) = delete;
+  ScanPerceptionCache& operator=(const ScanPerceptionCache&) = delete;
+
+  struct Impl;
+  Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 // Throws InputError for a missing or unreadable image, an image of another size
 // than the parameters', a scan missing a step or a head, or a parameter file
 // without the curves the chosen models need.
 MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::string& params_file,
-                  const MapperOptions& options);
+                  const MapperOptions& options, ScanPerceptionCache* cache = nullptr);
 
 }  // namespace rovio

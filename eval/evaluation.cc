@@ -306,6 +306,9 @@ std::vector<std::optional<MapResult>> MapWithEachEstimator(const Dataset& datase
                                                            const std::string& default_method,
                                                            const EvaluationOptions& options) {
   std::vector<std::optional<MapResult>> results(methods.size());
+  // The runs differ only in their turns: the first decodes and perceives, the
+  // others reuse its images and observations.
+  ScanPerceptionCache cache;
   std::vector<size_t> rest;
   for (size_t i = 0; i < methods.size(); ++i) {
     if (methods[i] != default_method) {
@@ -313,7 +316,14 @@ std::vector<std::optional<MapResult>> MapWithEachEstimator(const Dataset& datase
       continue;
     }
     Say(options, "evaluate: mapping the scans with rotation " + methods[i]);
-    results[i] = MapScan(dataset, params, params_file, MapperOptionsFor(methods[i], options.mapper));
+    results[i] = MapScan(dataset, params, params_file, MapperOptionsFor(methods[i], options.mapper), &cache);
+  }
+  if (rest.size() == methods.size() && !rest.empty()) {
+    // No default run among them: the first fills the cache alone.
+    const size_t i = rest.front();
+    rest.erase(rest.begin());
+    Say(options, "evaluate: mapping the scans with rotation " + methods[i]);
+    results[i] = MapScan(dataset, params, params_file, MapperOptionsFor(methods[i], options.mapper), &cache);
   }
   const int threads = std::max(1, std::min<int>(options.threads > 0 ? options.threads
                                                                    : static_cast<int>(std::thread::hardware_concurrency()),
@@ -329,7 +339,8 @@ std::vector<std::optional<MapResult>> MapWithEachEstimator(const Dataset& datase
           const std::lock_guard<std::mutex> lock(mutex);
           Say(options, "evaluate: mapping the scans with rotation " + methods[i]);
         }
-        MapResult result = MapScan(dataset, params, params_file, MapperOptionsFor(methods[i], options.mapper));
+        MapResult result =
+            MapScan(dataset, params, params_file, MapperOptionsFor(methods[i], options.mapper), &cache);
         const std::lock_guard<std::mutex> lock(mutex);
         results[i] = std::move(result);
       } catch (...) {

@@ -306,6 +306,17 @@ std::vector<bool> VisibleTruthPoints(const std::vector<Eigen::Vector2d>& points,
   return visible;
 }
 
+// A vertex where the outline turns by at least 30 degrees: a corner a person
+// would measure (Table I), not one of the many vertices of a round outline.
+bool IsCorner(const std::vector<Vector2d>& polygon, int vertex) {
+  const int n = static_cast<int>(polygon.size());
+  const Vector2d in = polygon[vertex] - polygon[(vertex + n - 1) % n];
+  const Vector2d out = polygon[(vertex + 1) % n] - polygon[vertex];
+  if (in.norm() == 0.0 || out.norm() == 0.0) return false;
+  const double turn = std::atan2(std::abs(in.x() * out.y() - in.y() * out.x()), in.dot(out));
+  return turn >= 30.0 * M_PI / 180.0;
+}
+
 MapComparison CompareMap(const std::vector<Eigen::Vector2d>& occupied_centres, double cell_m,
                          const std::vector<Eigen::Vector2d>& stations, const FloorPlanTruth& truth,
                          const MapComparisonOptions& options) {
@@ -360,6 +371,7 @@ MapComparison CompareMap(const std::vector<Eigen::Vector2d>& occupied_centres, d
   for (const FloorPlanTruth::Landmark& landmark : truth.landmarks) add_row(landmark.label, landmark.xy);
   for (size_t i = 0; i < samples.size(); ++i) {
     if (samples[i].vertex < 0 || !visible[i]) continue;
+    if (!IsCorner(truth.footprints[samples[i].footprint].polygon, samples[i].vertex)) continue;
     add_row(truth.footprints[samples[i].footprint].label + " corner " + std::to_string(samples[i].vertex),
             samples[i].xy);
   }

@@ -14,7 +14,8 @@
 //    occupied cell is right when within t of the truth, a visible truth point
 //    found when an occupied cell is within t of it;
 //  - the second paper's Table I: for each true point (a landmark, or a corner
-//    of a floor-touching footprint that a station sees), the nearest occupied
+//    of a floor-touching footprint that a station sees: a vertex where the
+//    outline turns by 30 degrees or more, so a round outline has none), the nearest occupied
 //    cell centre within `table_match_radius_m` is its mapped position and the
 //    distance between them its error; points with none are listed as not
 //    mapped and left out of the mean.

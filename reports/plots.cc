@@ -138,7 +138,8 @@ std::string XyScript(const XyPlot& plot) {
   if (plot.log_y) s += "set logscale y\n";
   if (plot.equal_axes) s += "set size ratio -1\n";
   const size_t entries = plot.series.size() + plot.references.size() + (plot.diagonal ? 1 : 0);
-  s += entries > 4 ? "set key outside right top noenhanced\n" : "set key top left noenhanced opaque\n";
+  // Maps fill their frame: their key goes beside them.
+  s += entries > 4 || plot.equal_axes ? "set key outside right top noenhanced\n" : "set key top left noenhanced opaque\n";
 
   std::string plots;
   bool any_finite = false;

@@ -368,6 +368,28 @@ TEST(MapComparison, ExactNumbersOnAThickWall) {
   EXPECT_EQ(MapComparisonToJson(CompareMap(cells, 0.5, {}, truth))["f1"].begin().key(), "0.05");
 }
 
+// Table I lists the corners a person would measure: a square's four, none of
+// a round outline's 32 vertices (each turns by 11.25 degrees).
+TEST(MapComparison, TableIListsRealCornersOnly) {
+  FloorPlanTruth truth;
+  truth.footprints.push_back(Rect("box", 1.0, -0.1, 1.2, 0.1));
+  FloorPlanTruth::Footprint round;
+  round.label = "bin";
+  for (int i = 0; i < 32; ++i) {
+    const double a = 2.0 * M_PI * i / 32.0;
+    round.polygon.emplace_back(0.0 + 0.15 * std::cos(a), 1.0 + 0.15 * std::sin(a));
+  }
+  truth.footprints.push_back(round);
+  const MapComparison m = CompareMap({Vector2d(1.0, 0.1)}, 0.05, {Vector2d(0.0, 0.0)}, truth);
+  int box = 0, bin = 0;
+  for (const TableIRow& row : m.table_i) {
+    box += row.label.rfind("box corner", 0) == 0;
+    bin += row.label.rfind("bin", 0) == 0;
+  }
+  EXPECT_EQ(box, 2);  // the two corners of the face towards the station; the far two are hidden
+  EXPECT_EQ(bin, 0);
+}
+
 TEST(MapComparison, ReadsSceneTruth) {
   const Json scene_truth = {
       {"obstacles",

@@ -55,6 +55,25 @@ Dataset* CleanScanTest::dataset_ = nullptr;
 std::string* CleanScanTest::params_path_ = nullptr;
 RobotParams* CleanScanTest::params_ = nullptr;
 
+// A run that reuses another run's images and perception (ScanPerceptionCache)
+// maps exactly as one that does its own: same poses, same turns, same cells.
+TEST_F(CleanScanTest, ReusedPerceptionMapsExactlyAsItsOwn) {
+  MapperOptions commanded;
+  commanded.commanded_rotation = true;
+  ScanPerceptionCache cache;
+  MapScan(*dataset_, *params_, *params_path_, MapperOptions{}, &cache);  // ORB run fills it
+  const MapResult reused = MapScan(*dataset_, *params_, *params_path_, commanded, &cache);
+  const MapResult own = MapScan(*dataset_, *params_, *params_path_, commanded);
+  ASSERT_EQ(reused.steps.size(), own.steps.size());
+  for (size_t i = 0; i < own.steps.size(); ++i) {
+    EXPECT_EQ(reused.steps[i].pose.x_m, own.steps[i].pose.x_m) << i;
+    EXPECT_EQ(reused.steps[i].pose.yaw_rad, own.steps[i].pose.yaw_rad) << i;
+    EXPECT_EQ(reused.steps[i].rays.size(), own.steps[i].rays.size()) << i;
+  }
+  EXPECT_EQ(reused.grid.OccupiedCentres(), own.grid.OccupiedCentres());
+  EXPECT_EQ(reused.timing.seconds.count("decode"), 0u);  // nothing decoded again
+}
+
 TEST_F(CleanScanTest, ColumnRangesWithinTwoPercentUpToOneAndAHalfMetres) {
   const ColumnRanger ranger(*params_, LoadRangingSection(*params_, *params_path_));
   int columns = 0, within = 0;
