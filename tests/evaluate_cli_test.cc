@@ -193,6 +193,41 @@ TEST_F(EvaluateTest, ASectionWithoutItsTruthIsNotMeasurableEverywhere) {
   EXPECT_TRUE(Contains(ReadText(report / "report.html"), "not measurable"));
 }
 
+// A lab's dataset: no synthetic truth at all, only positions measured by hand
+// (scene_truth.landmarks, the second paper's Table I). The map section gives
+// Table I; what needs other truth says why not.
+TEST_F(EvaluateTest, HandMeasuredLandmarksAloneGiveTableI) {
+  const std::string lab = DatasetWithout(dir_, dataset_, "lab", {"truth_params"},
+                                         {"pose_truth", "truth_columns", "masks", "split"});
+  Json manifest = Json::parse(ReadText(fs::path(lab) / "manifest.json"));
+  Json landmarks = Json::array();
+  for (const Json& l : manifest["scene_truth"]["landmarks"]) {
+    landmarks.push_back({{"label", l["label"]}, {"x_m", l["x_m"]}, {"y_m", l["y_m"]}});
+  }
+  manifest["scene_truth"] = {{"landmarks", landmarks}};
+  WriteText(fs::path(lab) / "manifest.json", manifest.dump(2));
+  const fs::path report = dir_ / "report";
+  const CommandResult run = Run("evaluate " + lab + " --params " + params_ + " --report " + report.string() +
+                                " --rotation-methods orb --quiet");
+  ASSERT_EQ(run.code, 0) << run.err;
+  const Json metrics = Json::parse(ReadText(report / "metrics.json"));
+  EXPECT_EQ(metrics["sections"]["map"]["status"], "measured");
+  EXPECT_EQ(metrics["map"]["table_i"].size(), landmarks.size());  // every landmark listed, mapped or not
+  EXPECT_TRUE(metrics["map"]["accuracy_m"].is_null());             // no footprints: undefined, not 0
+  EXPECT_EQ(metrics["sections"]["rotation"]["status"], "not measurable");
+  EXPECT_EQ(metrics["sections"]["ranging"]["status"], "not measurable");
+  EXPECT_EQ(metrics["sections"]["colors"]["status"], "not measurable");
+  // A landmark the map shows (a cone is an obstacle on the floor) is within a cell or two.
+  int mapped = 0;
+  for (const Json& row : metrics["map"]["table_i"]) {
+    if (row["label"] == "cone" && row["error_m"].is_number()) {
+      EXPECT_LT(row["error_m"].get<double>(), 0.15);
+      ++mapped;
+    }
+  }
+  EXPECT_GE(mapped, 2);
+}
+
 TEST_F(EvaluateTest, ADatasetWithoutAnyTruthIsOneLineAndWritesNothing) {
   const std::string bare = DatasetWithout(dir_, dataset_, "bare", {"scene_truth", "truth_params"},
                                           {"pose_truth", "truth_columns", "masks", "split"});
