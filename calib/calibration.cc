@@ -794,7 +794,19 @@ CalibrationResult Calibrate(const std::string& dataset_dir, const CalibrationOpt
   // 6. The parameter file's sections.
   r.predicted_errors_down = PredictRangeErrors(r.floor, r.params, Head::kDown, kErrorDistancesM, r.floor.rms_px);
   r.predicted_errors_up = PredictRangeErrors(r.floor, r.params, Head::kUp, kErrorDistancesM, r.floor.rms_px);
-  const RangingSection section = BuildRangingSection(r, choice, r.floor.rms_px, train);
+  RangingSection section = BuildRangingSection(r, choice, r.floor.rms_px, train);
+  // The flat-floor fit's covariance (and the row noise) carried to the range,
+  // for `rovio evaluate` to set beside what it observes.
+  for (const auto& [method, predictions] : {std::pair{RangingMethod::kFlatFloorDown, &r.predicted_errors_down},
+                                            std::pair{RangingMethod::kFlatFloorUp, &r.predicted_errors_up}}) {
+    ErrorTable table;
+    for (const RangeErrorPrediction& p : *predictions) {
+      if (!(p.total_m > 0.0) || (!table.distance_m.empty() && !(p.distance_m > table.distance_m.back()))) continue;
+      table.distance_m.push_back(p.distance_m);
+      table.sigma_m.push_back(p.total_m);
+    }
+    if (!table.distance_m.empty()) section.covariance_error_m[method] = table;
+  }
   r.params.sections["ranging"] = RangingSectionToJson(section);
   r.params.sections["source"] = {
       {"kind", "calibration"},

@@ -329,6 +329,11 @@ const ErrorTable* RangingSection::ExpectedError(RangingMethod method) const {
   return it == expected_error_m.end() ? nullptr : &it->second;
 }
 
+const ErrorTable* RangingSection::CovarianceError(RangingMethod method) const {
+  const auto it = covariance_error_m.find(method);
+  return it == covariance_error_m.end() ? nullptr : &it->second;
+}
+
 const RangingBand* RangingSection::BandAt(double distance) const {
   if (bands.empty() || std::isnan(distance)) return nullptr;
   if (distance < bands.front().from_m) return &bands.front();
@@ -511,11 +516,35 @@ std::vector<RangingBand> ParseBands(const JsonFields& fields, const RangingSecti
   return bands;
 }
 
+// An object of error tables by method name (absent: none).
+std::map<RangingMethod, ErrorTable> ParseErrorTables(const JsonFields& fields, const std::string& key) {
+  std::map<RangingMethod, ErrorTable> out;
+  const std::optional<JsonFields> tables = fields.OptionalObject(key);
+  if (!tables) return out;
+  std::set<std::string> known;
+  for (RangingMethod method : kRangingMethods) known.insert(RangingMethodName(method));
+  tables->RejectUnknownKeys(known);
+  for (RangingMethod method : kRangingMethods) {
+    if (tables->Has(RangingMethodName(method))) out[method] = ParseErrorTable(*tables, RangingMethodName(method));
+  }
+  return out;
+}
+
+Json ErrorTablesToJson(const std::map<RangingMethod, ErrorTable>& tables) {
+  Json json = Json::object();
+  for (const auto& [method, table] : tables) {
+    Json rows = Json::array();
+    for (size_t i = 0; i < table.distance_m.size(); ++i) rows.push_back({table.distance_m[i], table.sigma_m[i]});
+    json[RangingMethodName(method)] = rows;
+  }
+  return json;
+}
+
 }  // namespace
 
 RangingSection RangingSectionFromJson(const Json& json, const std::string& file) {
   const JsonFields fields(json, file, "ranging");
-  fields.RejectUnknownKeys({"curves", "expected_error_m", "row_noise_px", "bands"});
+  fields.RejectUnknownKeys({"curves", "expected_error_m", "covariance_error_m", "row_noise_px", "bands"});
   RangingSection section;
   section.file = file;
   if (const std::optional<JsonFields> curves = fields.OptionalObject("curves")) {
@@ -526,16 +555,8 @@ RangingSection RangingSectionFromJson(const Json& json, const std::string& file)
       if (curves->Has(CurveKindName(kind))) section.curves[kind] = ParseCurve(curves->Object(CurveKindName(kind)));
     }
   }
-  if (const std::optional<JsonFields> tables = fields.OptionalObject("expected_error_m")) {
-    std::set<std::string> known;
-    for (RangingMethod method : kRangingMethods) known.insert(RangingMethodName(method));
-    tables->RejectUnknownKeys(known);
-    for (RangingMethod method : kRangingMethods) {
-      if (tables->Has(RangingMethodName(method))) {
-        section.expected_error_m[method] = ParseErrorTable(*tables, RangingMethodName(method));
-      }
-    }
-  }
+  section.expected_error_m = ParseErrorTables(fields, "expected_error_m");
+  section.covariance_error_m = ParseErrorTables(fields, "covariance_error_m");
   section.row_noise_px = fields.NumberOr("row_noise_px", 1.0, 1e-6, 100.0);
   if (fields.Has("bands")) section.bands = ParseBands(fields, section);
   return section;
@@ -567,15 +588,8 @@ Json RangingSectionToJson(const RangingSection& section) {
     }
     json["curves"] = curves;
   }
-  if (!section.expected_error_m.empty()) {
-    Json tables = Json::object();
-    for (const auto& [method, table] : section.expected_error_m) {
-      Json rows = Json::array();
-      for (size_t i = 0; i < table.distance_m.size(); ++i) rows.push_back({table.distance_m[i], table.sigma_m[i]});
-      tables[RangingMethodName(method)] = rows;
-    }
-    json["expected_error_m"] = tables;
-  }
+  if (!section.expected_error_m.empty()) json["expected_error_m"] = ErrorTablesToJson(section.expected_error_m);
+  if (!section.covariance_error_m.empty()) json["covariance_error_m"] = ErrorTablesToJson(section.covariance_error_m);
   json["row_noise_px"] = section.row_noise_px;
   if (!section.bands.empty()) {
     Json bands = Json::array();

@@ -203,6 +203,10 @@ struct RangingSection {
   std::string file;  // the parameter file, for error messages
   std::map<CurveKind, RangeCurve> curves;
   std::map<RangingMethod, ErrorTable> expected_error_m;
+  // What the calibration's covariance predicts for a method (the fitted
+  // parameters' uncertainty carried to the range, with the row noise): the
+  // flat-floor fit's prediction per head, optional.
+  std::map<RangingMethod, ErrorTable> covariance_error_m;
   double row_noise_px = 1.0;  // standard deviation of a boundary row, for the pixel-noise model
   std::vector<RangingBand> bands;  // sorted, non-overlapping; empty when absent
 
@@ -210,6 +214,7 @@ struct RangingSection {
   // The curve, or InputError "FILE: ranging.curves.KIND: missing: method 'METHOD' needs it".
   const RangeCurve& Curve(CurveKind kind, const std::string& method) const;
   const ErrorTable* ExpectedError(RangingMethod method) const;  // nullptr when absent
+  const ErrorTable* CovarianceError(RangingMethod method) const;  // nullptr when absent
   // The band holding `distance_m`: below the first band the first, beyond the
   // last the last, in a gap between two the nearer. nullptr without bands or
   // for a NaN distance.

@@ -66,9 +66,11 @@ cv::Mat LoadImageOfSize(const Dataset& dataset, const Frame& frame, const RobotP
 // Ranging.
 
 // What the calibration predicted for `method` at `distance_m`: its
-// expected_error_m table when the file has one, else the pixel-noise sigma the
-// ranger gives (NaN when neither).
+// covariance table when the file has one (the flat-floor fits), else its
+// expected_error_m table, else the pixel-noise sigma the ranger gives (NaN
+// when none).
 double PredictedSigma(const RangingSection& section, RangingMethod method, double distance_m, double pixel_sigma_m) {
+  if (const ErrorTable* table = section.CovarianceError(method)) return table->SigmaM(distance_m);
   if (const ErrorTable* table = section.ExpectedError(method)) return table->SigmaM(distance_m);
   return pixel_sigma_m;
 }
@@ -268,8 +270,13 @@ RangingEvaluation EvaluateRanging(const Dataset& dataset, const RobotParams& par
     out.metric_bands[source] = RangeStatsByBand(of_source, MetricBands());
   }
   std::ostringstream source;
-  source << (section.expected_error_m.empty() ? "" : "the parameter file's expected_error_m tables where it has one; ")
-         << "otherwise the pixel-noise model (row noise " << section.row_noise_px << " px x |d range / d row|)";
+  if (!section.covariance_error_m.empty()) {
+    source << "the calibration's covariance carried to the range (covariance_error_m) for the flat-floor methods; ";
+  }
+  if (!section.expected_error_m.empty()) {
+    source << "the parameter file's expected_error_m tables (cross-validated) for the others; ";
+  }
+  source << "where neither, the pixel-noise model (row noise " << section.row_noise_px << " px x |d range / d row|)";
   out.predicted_source = source.str();
   inputs.used_per_section["ranging"] = out.calibration_used + 2 * out.scan_frames;
   return out;

@@ -360,6 +360,11 @@ TEST_F(EvaluateTest, TestSplitAgreesWithCalibrateAndTrainColors) {
   ASSERT_EQ(run.code, 0) << run.err;
   const Json runtime = Json::parse(ReadText(calibrate_report / "calibration.json"))["test_split"]["runtime"];
   const Json metrics = Json::parse(ReadText(ranging_report / "metrics.json"));
+  // The flat-floor fits' covariance travels in the parameter file and is set beside the observed error.
+  EXPECT_TRUE(Json::parse(ReadText(calibrated))["ranging"]["covariance_error_m"].contains("flat_floor_down"));
+  for (const Json& band : metrics["ranging"]["bands"]) {
+    if (band["method"] == "flat_floor_down" && band["n"] > 0) EXPECT_TRUE(band["predicted_rms_m"].is_number());
+  }
   int bands_compared = 0;
   for (const Json& band : metrics["ranging"]["bands"]) {
     if (band["source"] != "calibration" || band["method"] != "bands" || band["unit"] != "ft") continue;

@@ -349,6 +349,7 @@ const char* kSectionJson = R"({
   },
   "expected_error_m": {"flat_floor_down": [[0.5, 0.01], [1.0, 0.03], [2.0, 0.1]],
                        "ground_up": [[1.0, 0.05]]},
+  "covariance_error_m": {"flat_floor_up": [[0.5, 0.002], [1.5, 0.02]]},
   "row_noise_px": 0.7
 })";
 
@@ -366,6 +367,9 @@ TEST(CurveTest, SectionParsesAndRoundTrips) {
   EXPECT_EQ(section.row_noise_px, 0.7);
   ASSERT_NE(section.ExpectedError(RangingMethod::kFlatFloorDown), nullptr);
   EXPECT_EQ(section.ExpectedError(RangingMethod::kStereoGeometric), nullptr);
+  ASSERT_NE(section.CovarianceError(RangingMethod::kFlatFloorUp), nullptr);
+  EXPECT_NEAR(section.CovarianceError(RangingMethod::kFlatFloorUp)->SigmaM(1.0), 0.011, 1e-12);  // halfway
+  EXPECT_EQ(section.CovarianceError(RangingMethod::kFlatFloorDown), nullptr);
   const RangingSection again = RangingSectionFromJson(RangingSectionToJson(section), "again");
   EXPECT_EQ(RangingSectionToJson(again), RangingSectionToJson(section));
   EXPECT_EQ(again.Curve(CurveKind::kGroundDown, "test").RangeM(300.0), down.RangeM(300.0));
@@ -417,6 +421,8 @@ TEST(CurveTest, BadSectionsNameTheField) {
   EXPECT_EQ(field_of(R"({"expected_error_m": {"flat_floor_down": [[0.5, -0.01]]}})"),
             "ranging.expected_error_m.flat_floor_down[0]");
   EXPECT_EQ(field_of(R"({"expected_error_m": {"laser": [[0.5, 0.01]]}})"), "ranging.expected_error_m.laser");
+  EXPECT_EQ(field_of(R"({"covariance_error_m": {"flat_floor_up": [[0.5, -0.01]]}})"),
+            "ranging.covariance_error_m.flat_floor_up[0]");
   EXPECT_EQ(field_of(R"({"row_noise_px": 0})"), "ranging.row_noise_px");
   EXPECT_EQ(field_of(R"({"curve": {}})"), "ranging.curve");
   // NaN cannot be written in a JSON file but can be put in a Json value.
