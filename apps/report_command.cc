@@ -64,7 +64,11 @@ void Flatten(const Json& j, const std::string& path, std::map<std::string, doubl
   if (j.is_number()) {
     out[path] = j.get<double>();
   } else if (j.is_object()) {
-    for (const auto& [k, v] : j.items()) Flatten(v, path.empty() ? k : path + "." + k, out);
+    for (const auto& [k, v] : j.items()) {
+      // A key with a dot of its own (the F1 thresholds "0.05") goes in brackets.
+      const std::string step = k.find('.') != std::string::npos ? "[" + k + "]" : (path.empty() ? "" : ".") + k;
+      Flatten(v, path + step, out);
+    }
   } else if (j.is_array()) {
     for (size_t i = 0; i < j.size(); ++i) Flatten(j[i], path + "[" + EntryKey(j[i], i) + "]", out);
   } else if (j.is_null()) {

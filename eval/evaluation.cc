@@ -738,6 +738,9 @@ Json RangingJson(const RangingEvaluation& r) {
       for (const RangeBandStats& b : *list) {
         Json entry = RangeBandStatsToJson(b);
         entry["source"] = source;
+        if (b.stats.n == 0) {
+          entry["reason"] = b.missing > 0 ? "the method ranged none of the band's samples" : "no sample in this band";
+        }
         bands.push_back(entry);
       }
     }
@@ -787,6 +790,18 @@ Json MapJson(const MapEvaluation& m) {
                         {"heading_error_deg", NumberOrNull(s.heading_error_deg)}});
   }
   j["stations"] = stations;
+  // Undefined numbers say why.
+  Json reasons = Json::object();
+  if (m.truth.footprints.empty()) {
+    reasons["accuracy_m"] = reasons["completeness_m"] = "no true footprints (landmarks only)";
+  } else if (m.occupied.empty()) {
+    reasons["accuracy_m"] = reasons["completeness_m"] = "the map has no occupied cell";
+  }
+  if (!std::isfinite(m.comparison.table_i_mean_error_m)) {
+    reasons["table_i_mean_error_m"] = m.comparison.table_i.empty() ? "no landmark and no visible corner"
+                                                                    : "no Table I point has an occupied cell within 0.5 m";
+  }
+  if (!reasons.empty()) j["reasons"] = reasons;
   j["paper_table_i_mean_error_m"] = 0.1846;
   j["mapper"] = m.settings;
   return j;

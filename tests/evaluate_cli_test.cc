@@ -214,6 +214,7 @@ TEST_F(EvaluateTest, HandMeasuredLandmarksAloneGiveTableI) {
   EXPECT_EQ(metrics["sections"]["map"]["status"], "measured");
   EXPECT_EQ(metrics["map"]["table_i"].size(), landmarks.size());  // every landmark listed, mapped or not
   EXPECT_TRUE(metrics["map"]["accuracy_m"].is_null());             // no footprints: undefined, not 0
+  EXPECT_EQ(metrics["map"]["reasons"]["accuracy_m"], "no true footprints (landmarks only)");
   EXPECT_EQ(metrics["sections"]["rotation"]["status"], "not measurable");
   EXPECT_EQ(metrics["sections"]["ranging"]["status"], "not measurable");
   EXPECT_EQ(metrics["sections"]["colors"]["status"], "not measurable");
