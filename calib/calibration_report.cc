@@ -17,10 +17,8 @@ const char* const kDownTestColor = "#56B4E9";
 const char* const kUpColor = "#D55E00";
 const char* const kUpTestColor = "#E69F00";
 
-// A number with `digits` decimals, "–" when not finite.
-std::string Num(double value, int digits) { return std::isfinite(value) ? FixedDigits(value, digits) : "–"; }
-std::string Mm(double metres, int digits = 1) { return Num(1000.0 * metres, digits); }
-std::string In(double metres) { return Num(metres / kInchM, 2); }
+std::string Mm(double metres, int digits = 1) { return FixedOrDash(1000.0 * metres, digits); }
+std::string In(double metres) { return FixedOrDash(metres / kInchM, 2); }
 std::string General(double value) {
   if (!std::isfinite(value)) return "–";
   char text[32];
@@ -86,11 +84,11 @@ ReportTable ParametersTable(const CalibrationResult& r) {
   const double fx_se = lens ? r.lens->standard_errors.fx : r.floor.fy_stderr_px * c.fx / c.fy;
   const double fy_se = lens ? r.lens->standard_errors.fy : r.floor.fy_stderr_px;
   const std::string focal_from = lens ? lens_from : "flat-floor fit (fx / fy kept)";
-  t.rows.push_back({"fx", Num(c.fx, 2), Num(fx_se, 2), "px", focal_from});
-  t.rows.push_back({"fy", Num(c.fy, 2), Num(fy_se, 2), "px", focal_from});
-  t.rows.push_back({"cx", Num(c.cx, 2), lens ? Num(r.lens->standard_errors.cx, 2) : "–", "px",
+  t.rows.push_back({"fx", FixedOrDash(c.fx, 2), FixedOrDash(fx_se, 2), "px", focal_from});
+  t.rows.push_back({"fy", FixedOrDash(c.fy, 2), FixedOrDash(fy_se, 2), "px", focal_from});
+  t.rows.push_back({"cx", FixedOrDash(c.cx, 2), lens ? FixedOrDash(r.lens->standard_errors.cx, 2) : "–", "px",
                     lens ? lens_from : "image centre (nominal)"});
-  t.rows.push_back({"cy", Num(c.cy, 2), lens ? Num(r.lens->standard_errors.cy, 2) : "–", "px",
+  t.rows.push_back({"cy", FixedOrDash(c.cy, 2), lens ? FixedOrDash(r.lens->standard_errors.cy, 2) : "–", "px",
                     lens ? lens_from : "image centre (nominal)"});
   const char* const distortion_names[] = {"k1", "k2", "p1", "p2", "k3"};
   for (size_t i = 0; i < c.distortion.size() && i < 5; ++i) {
@@ -102,17 +100,17 @@ ReportTable ParametersTable(const CalibrationResult& r) {
   for (Head h : {Head::kDown, Head::kUp}) {
     const FloorHeadFit& f = r.floor.head(h);
     const std::string head = HeadName(h);
-    t.rows.push_back({head + " pitch", Num(f.pitch_deg, 3), Num(f.pitch_stderr_deg, 3), "deg", "flat-floor fit"});
+    t.rows.push_back({head + " pitch", FixedOrDash(f.pitch_deg, 3), FixedOrDash(f.pitch_stderr_deg, 3), "deg", "flat-floor fit"});
     t.rows.push_back({head + " height", Mm(f.height_m, 2), f.height_fixed ? "fixed" : Mm(f.height_stderr_m, 2), "mm",
                       f.height_fixed ? "nominal (--fix-heights)" : "flat-floor fit"});
-    t.rows.push_back({head + " horizon row", Num(f.horizon_row_px, 2), Num(f.horizon_stderr_px, 2), "px",
+    t.rows.push_back({head + " horizon row", FixedOrDash(f.horizon_row_px, 2), FixedOrDash(f.horizon_stderr_px, 2), "px",
                       "flat-floor fit (the level ray straight ahead)"});
     t.rows.push_back({head + " forward", Mm(r.params.head(h).forward_m), "–", "mm",
                       h == Head::kDown ? "nominal" : "nominal + the dataset's paired-distance offset"});
   }
-  t.rows.push_back({"horizontal field of view", Num(r.params.hfov_deg, 2), "–", "deg",
+  t.rows.push_back({"horizontal field of view", FixedOrDash(r.params.hfov_deg, 2), "–", "deg",
                     std::string(HfovSourceName(r.hfov.source)) + ": " + r.hfov.detail});
-  t.rows.push_back({"row noise", Num(r.floor.rms_px, 3), "–", "px", "the flat-floor fit's RMS residual"});
+  t.rows.push_back({"row noise", FixedOrDash(r.floor.rms_px, 3), "–", "px", "the flat-floor fit's RMS residual"});
   t.note = "Standard errors: ceres::Covariance scaled by the residual variance (flat floor), OpenCV's standard "
            "deviations (chessboard).";
   return t;
@@ -124,12 +122,12 @@ ReportTable HeadsTable(const CalibrationResult& r) {
                "horizon row (px)", "± (px)", "RMS residual (px)"};
   for (Head h : {Head::kDown, Head::kUp}) {
     const FloorHeadFit& f = r.floor.head(h);
-    t.rows.push_back({HeadName(h), std::to_string(f.observations), Num(f.pitch_deg, 3), Num(f.pitch_stderr_deg, 3),
-                      Mm(f.height_m, 2), f.height_fixed ? "fixed" : Mm(f.height_stderr_m, 2), Num(f.horizon_row_px, 2),
-                      Num(f.horizon_stderr_px, 2), Num(f.rms_px, 3)});
+    t.rows.push_back({HeadName(h), std::to_string(f.observations), FixedOrDash(f.pitch_deg, 3), FixedOrDash(f.pitch_stderr_deg, 3),
+                      Mm(f.height_m, 2), f.height_fixed ? "fixed" : Mm(f.height_stderr_m, 2), FixedOrDash(f.horizon_row_px, 2),
+                      FixedOrDash(f.horizon_stderr_px, 2), FixedOrDash(f.rms_px, 3)});
   }
   t.note = "Flat-floor fit on the train split: " + std::to_string(r.floor.iterations) + " iterations, overall RMS " +
-           Num(r.floor.rms_px, 3) + " px" + (r.floor.degenerate ? " (degenerate: " + r.floor.degenerate_reason + ")" : "") +
+           FixedOrDash(r.floor.rms_px, 3) + " px" + (r.floor.degenerate ? " (degenerate: " + r.floor.degenerate_reason + ")" : "") +
            ".";
   return t;
 }
@@ -313,7 +311,7 @@ ReportSection ModelsSection(const CalibrationResult& r, const GnuplotOptions& gn
 
 SummaryLine PaperBandLine(const CalibrationResult& r, size_t b) {
   const PaperBand& band = r.paper_bands[b];
-  const std::string paper = "paper " + band.paper_text + ", target < " + Num(band.target_in, 0) + " in";
+  const std::string paper = "paper " + band.paper_text + ", target < " + FixedOrDash(band.target_in, 0) + " in";
   const BandScore* score = nullptr;
   if (b < r.test_scores.size() && r.test_scores[b].count("runtime")) score = &r.test_scores[b].at("runtime");
   if (!score || score->count == 0) {
@@ -345,7 +343,7 @@ ReportSection TestSection(const CalibrationResult& r, const GnuplotOptions& gnup
       const BandScore& score = it->second;
       t.rows.push_back({band.label, model, std::to_string(score.count), std::to_string(score.missing),
                         In(score.stats.median_abs), In(score.stats.rmse), In(score.stats.max_abs), band.paper_text,
-                        "< " + Num(band.target_in, 0) + " in",
+                        "< " + FixedOrDash(band.target_in, 0) + " in",
                         score.count == 0 ? "–" : score.max_abs_m < band.target_in * kInchM ? "yes" : "no"});
     }
   }
@@ -353,8 +351,8 @@ ReportSection TestSection(const CalibrationResult& r, const GnuplotOptions& gnup
   ReportTable placements = MakeTable("test_runtime", "Each test placement ranged as the runtime would");
   placements.columns = {"placement", "distance (m)", "method", "range (m)", "error (in)"};
   for (const RuntimeTestRange& x : r.test_runtime) {
-    placements.rows.push_back({std::to_string(x.group), Num(x.distance_m, 3), x.method.empty() ? "none" : x.method,
-                               Num(x.range_m, 4), In(x.error_m)});
+    placements.rows.push_back({std::to_string(x.group), FixedOrDash(x.distance_m, 3), x.method.empty() ? "none" : x.method,
+                               FixedOrDash(x.range_m, 4), In(x.error_m)});
   }
   s.tables.push_back(placements);
   std::vector<RangeSample> samples = RangeSamplesOf(r, r.test_predictions);
@@ -386,25 +384,25 @@ ReportSection TruthSection(const CalibrationResult& r, SummaryLine* line) {
   ReportTable table = MakeTable("truth", "Fitted against true values");
   table.columns = {"quantity", "fitted", "truth", "error"};
   const double fy_error = 100.0 * (r.params.camera.fy / t.camera.fy - 1.0);
-  table.rows.push_back({"fy (px)", Num(r.params.camera.fy, 2), Num(t.camera.fy, 2), Num(fy_error, 3) + " %"});
-  table.rows.push_back({"fx (px)", Num(r.params.camera.fx, 2), Num(t.camera.fx, 2),
-                        Num(100.0 * (r.params.camera.fx / t.camera.fx - 1.0), 3) + " %"});
-  table.rows.push_back({"hfov (deg)", Num(r.params.hfov_deg, 2), Num(t.hfov_deg, 2), Num(r.params.hfov_deg - t.hfov_deg, 2)});
+  table.rows.push_back({"fy (px)", FixedOrDash(r.params.camera.fy, 2), FixedOrDash(t.camera.fy, 2), FixedOrDash(fy_error, 3) + " %"});
+  table.rows.push_back({"fx (px)", FixedOrDash(r.params.camera.fx, 2), FixedOrDash(t.camera.fx, 2),
+                        FixedOrDash(100.0 * (r.params.camera.fx / t.camera.fx - 1.0), 3) + " %"});
+  table.rows.push_back({"hfov (deg)", FixedOrDash(r.params.hfov_deg, 2), FixedOrDash(t.hfov_deg, 2), FixedOrDash(r.params.hfov_deg - t.hfov_deg, 2)});
   std::string horizons, heights;
   for (Head h : {Head::kDown, Head::kUp}) {
     const std::string head = HeadName(h);
     const double horizon = HorizonRowPx(r.params, h), true_horizon = HorizonRowPx(t, h);
     table.rows.push_back({head + " height (mm)", Mm(r.params.head(h).height_m), Mm(t.head(h).height_m),
-                          Num(1000.0 * (r.params.head(h).height_m - t.head(h).height_m), 2)});
-    table.rows.push_back({head + " pitch (deg)", Num(r.params.head(h).pitch_deg, 3), Num(t.head(h).pitch_deg, 3),
-                          Num(r.params.head(h).pitch_deg - t.head(h).pitch_deg, 3)});
-    table.rows.push_back({head + " horizon row (px)", Num(horizon, 2), Num(true_horizon, 2), Num(horizon - true_horizon, 2)});
-    horizons += (horizons.empty() ? "" : " / ") + Num(horizon - true_horizon, 2);
-    heights += (heights.empty() ? "" : " / ") + Num(1000.0 * (r.params.head(h).height_m - t.head(h).height_m), 2);
+                          FixedOrDash(1000.0 * (r.params.head(h).height_m - t.head(h).height_m), 2)});
+    table.rows.push_back({head + " pitch (deg)", FixedOrDash(r.params.head(h).pitch_deg, 3), FixedOrDash(t.head(h).pitch_deg, 3),
+                          FixedOrDash(r.params.head(h).pitch_deg - t.head(h).pitch_deg, 3)});
+    table.rows.push_back({head + " horizon row (px)", FixedOrDash(horizon, 2), FixedOrDash(true_horizon, 2), FixedOrDash(horizon - true_horizon, 2)});
+    horizons += (horizons.empty() ? "" : " / ") + FixedOrDash(horizon - true_horizon, 2);
+    heights += (heights.empty() ? "" : " / ") + FixedOrDash(1000.0 * (r.params.head(h).height_m - t.head(h).height_m), 2);
   }
   s.tables.push_back(table);
   *line = {"truth", ReportStatus::kInfo,
-           "against the truth: fy " + Num(fy_error, 2) + " %, horizon down / up " + horizons + " px, height " +
+           "against the truth: fy " + FixedOrDash(fy_error, 2) + " %, horizon down / up " + horizons + " px, height " +
                heights + " mm"};
   return s;
 }
@@ -433,15 +431,15 @@ ReportDocument CalibrationReport(const CalibrationResult& r, const GnuplotOption
   doc.title = "Rovio Workbench calibration: " + r.params.robot;
   doc.facts = {"dataset: " + r.dataset_dir,
                std::string("lens: ") + (r.lens ? "chessboard, " + std::to_string(r.lens->views.size()) +
-                                                    " views, RMS reprojection " + Num(r.lens->rms_px, 3) + " px"
+                                                    " views, RMS reprojection " + FixedOrDash(r.lens->rms_px, 3) + " px"
                                                : "none (focal length from the floor fit)"),
                std::string("heights: ") + (r.floor.down.height_fixed ? "fixed at 3.5 in / 6.0 in" : "fitted"),
                "tool: rovio calibrate (every number also in calibration.json)"};
   ReportSection fit = FitSection(r, gnuplot);
   doc.summary.push_back({"fit", ReportStatus::kInfo,
-                         "fy " + Num(r.params.camera.fy, 2) + " px, pitches " + Num(r.floor.down.pitch_deg, 2) + " / " +
-                             Num(r.floor.up.pitch_deg, 2) + " deg, heights " + Mm(r.floor.down.height_m) + " / " +
-                             Mm(r.floor.up.height_m) + " mm, RMS residual " + Num(r.floor.rms_px, 3) + " px"});
+                         "fy " + FixedOrDash(r.params.camera.fy, 2) + " px, pitches " + FixedOrDash(r.floor.down.pitch_deg, 2) + " / " +
+                             FixedOrDash(r.floor.up.pitch_deg, 2) + " deg, heights " + Mm(r.floor.down.height_m) + " / " +
+                             Mm(r.floor.up.height_m) + " mm, RMS residual " + FixedOrDash(r.floor.rms_px, 3) + " px"});
   doc.sections.push_back(std::move(fit));
 
   doc.summary.push_back({"frames", ReportStatus::kInfo,

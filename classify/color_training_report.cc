@@ -9,7 +9,6 @@
 namespace rovio {
 namespace {
 
-std::string Num(double value, int digits) { return std::isfinite(value) ? FixedDigits(value, digits) : "–"; }
 std::string General(double value) {
   char text[32];
   std::snprintf(text, sizeof text, "%g", value);
@@ -85,8 +84,8 @@ ReportSection TrainingSection(const ColorTrainingResult& r) {
   overview.columns = {"classifier", "pixel accuracy", "mean IoU", "mean per-image IoU"};
   for (const Classifier& c : Classifiers(r)) {
     if (!c.pooled->has_value()) continue;
-    overview.rows.push_back({c.name, Percent((*c.pooled)->pixel_accuracy, 3), Num((*c.pooled)->mean_iou, 4),
-                             Num((*c.per_image)->mean_image_iou, 4)});
+    overview.rows.push_back({c.name, Percent((*c.pooled)->pixel_accuracy, 3), FixedOrDash((*c.pooled)->mean_iou, 4),
+                             FixedOrDash((*c.per_image)->mean_image_iou, 4)});
   }
   overview.note = "The first paper's linear SVM: about 98.5 % of pixels right.";
   s.tables.push_back(overview);
@@ -98,8 +97,8 @@ ReportSection TrainingSection(const ColorTrainingResult& r) {
     const bool chosen = p.settings.C == r.grid.best.C && p.settings.background_weight == r.grid.best.background_weight &&
                         (!rbf || p.settings.gamma == r.grid.best.gamma);
     grid.rows.push_back({General(p.settings.C), rbf ? General(p.settings.gamma) : "–",
-                         General(p.settings.background_weight), Num(p.mean_iou, 4), Percent(p.accuracy, 3),
-                         Num(p.support_vectors, 0), chosen ? "yes" : ""});
+                         General(p.settings.background_weight), FixedOrDash(p.mean_iou, 4), Percent(p.accuracy, 3),
+                         FixedOrDash(p.support_vectors, 0), chosen ? "yes" : ""});
   }
   s.tables.push_back(grid);
 

@@ -14,8 +14,6 @@ namespace {
 
 constexpr double kConeMiddleM = 0.12;  // where the colours set aims at a cone (docs/synthetic_world.md)
 
-Json NumberOrNull(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
-
 const Json& Landmarks(const Dataset& dataset) {
   static const Json kNone = Json::array();
   const Json& truth = dataset.scene_truth;

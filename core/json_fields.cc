@@ -5,6 +5,8 @@
 #include <sstream>
 
 namespace rovio {
+
+Json NumberOrNull(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
 namespace {
 
 std::string FormatNumber(double value) {

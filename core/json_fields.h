@@ -20,6 +20,9 @@ namespace rovio {
 using Json = nlohmann::json;
 
 // Parses a whole JSON file; a missing file or a syntax error is an InputError.
+// A finite number, or null (JSON has no NaN or infinity).
+Json NumberOrNull(double value);
+
 Json ReadJsonFile(const std::string& path);
 Json ParseJsonText(const std::string& text, const std::string& origin);
 

@@ -12,11 +12,12 @@
 namespace rovio {
 namespace {
 
-Json NumberOrNull(double x) { return std::isfinite(x) ? Json(std::round(x * 1e6) / 1e6) : Json(nullptr); }
+// To the micrometre (scan.json stays readable), or null.
+Json RoundedOrNull(double x) { return std::isfinite(x) ? Json(std::round(x * 1e6) / 1e6) : Json(nullptr); }
 
 Json PoseJson(const Pose2D& pose) {
-  return {{"x_m", NumberOrNull(pose.x_m)}, {"y_m", NumberOrNull(pose.y_m)},
-          {"yaw_deg", NumberOrNull(std::remainder(RadToDeg(pose.yaw_rad), 360.0))}};
+  return {{"x_m", RoundedOrNull(pose.x_m)}, {"y_m", RoundedOrNull(pose.y_m)},
+          {"yaw_deg", RoundedOrNull(std::remainder(RadToDeg(pose.yaw_rad), 360.0))}};
 }
 
 // BGR colour of a target class on the map.
@@ -97,22 +98,22 @@ Json ScanJson(const MapResult& result, const MapperOptions& options) {
     stations.push_back({{"station", s.station},
                         {"start", PoseJson(s.start)},
                         {"start_commanded", PoseJson(s.start_commanded)},
-                        {"loop_residual_deg", NumberOrNull(RadToDeg(s.loop_residual_rad))},
+                        {"loop_residual_deg", RoundedOrNull(RadToDeg(s.loop_residual_rad))},
                         {"turns", s.turns},
                         {"rotation_fallbacks", s.rotation_fallbacks},
                         {"scan_matching",
                          {{"ok", s.icp.ok},
-                          {"rms_m", NumberOrNull(s.icp.rms_m)},
-                          {"inlier_fraction", NumberOrNull(s.icp.inlier_fraction)},
+                          {"rms_m", RoundedOrNull(s.icp.rms_m)},
+                          {"inlier_fraction", RoundedOrNull(s.icp.inlier_fraction)},
                           {"iterations", s.icp.iterations}}}});
   }
   Json steps = Json::array();
   for (const StepResult& s : result.steps) {
     Json segments = Json::array();
     for (size_t i = 0; i < s.segments.range_m.size(); ++i) {
-      segments.push_back({{"bearing_deg", NumberOrNull(RadToDeg(s.segments.bearing_rad[i]))},
-                          {"range_m", NumberOrNull(s.segments.range_m[i])},
-                          {"sigma_m", NumberOrNull(s.segments.sigma_m[i])},
+      segments.push_back({{"bearing_deg", RoundedOrNull(RadToDeg(s.segments.bearing_rad[i]))},
+                          {"range_m", RoundedOrNull(s.segments.range_m[i])},
+                          {"sigma_m", RoundedOrNull(s.segments.sigma_m[i])},
                           {"methods", s.segments.methods_used.empty() ? 0 : s.segments.methods_used[i]}});
     }
     Json step = {{"station", s.station},
@@ -120,11 +121,11 @@ Json ScanJson(const MapResult& result, const MapperOptions& options) {
                  {"pose", PoseJson(s.pose)},
                  {"rotation_to_next",
                   {{"source", s.rotation_source},
-                   {"yaw_deg", NumberOrNull(RadToDeg(s.rotation.yaw_rad))},
+                   {"yaw_deg", RoundedOrNull(RadToDeg(s.rotation.yaw_rad))},
                    {"ok", s.rotation.ok},
                    {"inliers", s.rotation.inliers},
-                   {"spread_deg", NumberOrNull(RadToDeg(s.rotation.spread_rad))},
-                   {"response", NumberOrNull(s.rotation.response)},
+                   {"spread_deg", RoundedOrNull(RadToDeg(s.rotation.spread_rad))},
+                   {"response", RoundedOrNull(s.rotation.response)},
                    {"reason", s.rotation.reason}}},
                  {"segments", segments},
                  {"rays", static_cast<int>(s.rays.size())}};

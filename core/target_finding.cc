@@ -23,8 +23,6 @@ double Median(std::vector<double> values) {
   return m;
 }
 
-Json NumberOrNull(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
-
 // Per column of the blob's box: the lowest row holding component `id` (-1: none).
 std::vector<int> LowestRows(const cv::Mat& components, int id, const cv::Rect& box) {
   std::vector<int> lowest(box.width, -1);

@@ -1,5 +1,6 @@
 #include "core/text_format.h"
 
+#include <cmath>
 #include <cstdio>
 
 namespace rovio {
@@ -9,5 +10,7 @@ std::string FixedDigits(double value, int digits) {
   std::snprintf(text, sizeof(text), "%.*f", digits, value);
   return text;
 }
+
+std::string FixedOrDash(double value, int digits) { return std::isfinite(value) ? FixedDigits(value, digits) : "–"; }
 
 }  // namespace rovio

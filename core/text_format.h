@@ -8,4 +8,7 @@ namespace rovio {
 // and reports.
 std::string FixedDigits(double value, int digits = 3);
 
+// FixedDigits, or "–" for a value that is not finite (tables of reports).
+std::string FixedOrDash(double value, int digits = 3);
+
 }  // namespace rovio

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/segments.h"
+
 namespace rovio {
 
 // Type 7: the order statistics x_0 <= ... <= x_{n-1} sit at positions 0..n-1
@@ -20,8 +22,6 @@ double Percentile(std::vector<double> values, double q) {
   const size_t hi = std::min(lo + 1, values.size() - 1);
   return values[lo] + (position - lo) * (values[hi] - values[lo]);
 }
-
-double Median(std::vector<double> values) { return Percentile(std::move(values), 0.5); }
 
 // mean_relative = mean(|e| / |truth|) over the finite errors whose truth is
 // finite and nonzero.
@@ -49,7 +49,7 @@ ErrorStats ComputeErrorStats(const std::vector<double>& errors, const std::vecto
   stats.bias = sum / stats.n;
   stats.rmse = std::sqrt(sum_sq / stats.n);
   stats.max_abs = *std::max_element(abs_errors.begin(), abs_errors.end());
-  stats.median_abs = Median(abs_errors);
+  stats.median_abs = MedianOfFinite(abs_errors);
   stats.p95_abs = Percentile(std::move(abs_errors), 0.95);
   if (relative_n > 0) stats.mean_relative = relative_sum / relative_n;
   return stats;
@@ -64,7 +64,5 @@ Json ErrorStatsToJson(const ErrorStats& stats, const std::string& suffix) {
           {"max_abs" + suffix, NumberOrNull(stats.max_abs)},
           {"mean_relative", NumberOrNull(stats.mean_relative)}};
 }
-
-Json NumberOrNull(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
 
 }  // namespace rovio

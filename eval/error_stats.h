@@ -29,8 +29,8 @@ struct ErrorStats {
 // q in [0, 1] of `values` (copied and sorted), linear between order
 // statistics: position q (n - 1). NaN for an empty list; non-finite values are
 // skipped.
+// (The median is core/segments.h MedianOfFinite: the same value, in O(n).)
 double Percentile(std::vector<double> values, double q);
-double Median(std::vector<double> values);
 
 // `errors[i]` signed; `truths[i]` (may be empty) the true value, for the
 // relative error |e| / |truth|. Non-finite errors are skipped (not counted).
@@ -40,8 +40,5 @@ ErrorStats ComputeErrorStats(const std::vector<double>& errors, const std::vecto
 // "max_abs<suffix>", "mean_relative"}; undefined values are null. `suffix` is
 // the unit, e.g. "_m" or "_deg".
 Json ErrorStatsToJson(const ErrorStats& stats, const std::string& suffix);
-
-// A finite number, or null.
-Json NumberOrNull(double value);
 
 }  // namespace rovio

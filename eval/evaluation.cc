@@ -19,6 +19,7 @@
 #include "core/map_output.h"
 #include "core/ranging.h"
 #include "core/scan_set.h"
+#include "core/segments.h"
 #include "core/step_perception.h"
 #include "eval/map_result_comparison.h"
 
@@ -40,12 +41,8 @@ bool InSplit(const Frame& frame, const EvaluationOptions& options) {
 SectionState NotMeasurable(const std::string& reason) { return {true, false, reason}; }
 SectionState Measurable() { return {true, true, ""}; }
 
-// Angle in (-180, 180] degrees.
-double WrapDeg(double deg) {
-  double w = std::fmod(deg + 180.0, 360.0);
-  if (w <= 0.0) w += 360.0;
-  return w - 180.0;
-}
+// Angle in [-180, 180] degrees.
+double WrapDeg(double deg) { return std::remainder(deg, 360.0); }
 
 // The image of a frame, checked against the parameter file's size.
 cv::Mat LoadImageOfSize(const Dataset& dataset, const Frame& frame, const RobotParams& params,
@@ -304,9 +301,9 @@ std::string MethodNameOf(const MapperOptions& o) {
   return o.commanded_rotation ? "commanded" : RotationMethodName(o.rotation.method);
 }
 
-// The mapper run once per method. The default method's run comes first and
-// alone (its stage timings are reported); the others share the threads. Each
-// run is independent, so the results do not depend on the thread count.
+// The mapper run once per method; after the first, the others share the
+// threads. Each run is independent, so the results do not depend on the
+// thread count.
 std::vector<std::optional<MapResult>> MapWithEachEstimator(const Dataset& dataset, const RobotParams& params,
                                                            const std::string& params_file,
                                                            const std::vector<std::string>& methods,
@@ -316,21 +313,17 @@ std::vector<std::optional<MapResult>> MapWithEachEstimator(const Dataset& datase
   // The runs differ only in their turns: the first decodes and perceives, the
   // others reuse its images and observations.
   ScanPerceptionCache cache;
+  // The default method's run first and alone (its stage timings are
+  // reported), or the first method's when the default is not among them.
+  const auto found = std::find(methods.begin(), methods.end(), default_method);
+  const size_t first = found != methods.end() ? static_cast<size_t>(found - methods.begin()) : 0;
   std::vector<size_t> rest;
   for (size_t i = 0; i < methods.size(); ++i) {
-    if (methods[i] != default_method) {
-      rest.push_back(i);
-      continue;
-    }
-    Say(options, "evaluate: mapping the scans with rotation " + methods[i]);
-    results[i] = MapScan(dataset, params, params_file, MapperOptionsFor(methods[i], options.mapper), &cache);
+    if (i != first) rest.push_back(i);
   }
-  if (rest.size() == methods.size() && !rest.empty()) {
-    // No default run among them: the first fills the cache alone.
-    const size_t i = rest.front();
-    rest.erase(rest.begin());
-    Say(options, "evaluate: mapping the scans with rotation " + methods[i]);
-    results[i] = MapScan(dataset, params, params_file, MapperOptionsFor(methods[i], options.mapper), &cache);
+  if (!methods.empty()) {
+    Say(options, "evaluate: mapping the scans with rotation " + methods[first]);
+    results[first] = MapScan(dataset, params, params_file, MapperOptionsFor(methods[first], options.mapper), &cache);
   }
   const int threads = std::max(1, std::min<int>(options.threads > 0 ? options.threads
                                                                    : static_cast<int>(std::thread::hardware_concurrency()),
@@ -400,12 +393,6 @@ ErrorStats CorrectedHeadingErrors(const MapResult& result) {
     errors.push_back(WrapDeg(estimated - truth));
   }
   return ComputeErrorStats(errors);
-}
-
-bool HasPoseTruth(const Dataset& dataset) {
-  const std::vector<const Frame*> scan = dataset.FramesOfSet("scan");
-  if (scan.empty()) return false;
-  return std::all_of(scan.begin(), scan.end(), [](const Frame* f) { return f->pose_truth.has_value(); });
 }
 
 std::string MapperSettings(const MapperOptions& o) {
@@ -491,16 +478,10 @@ ColorEvaluation EvaluateColors(const Dataset& dataset, const RobotParams& params
     if (!usable) continue;
     const cv::Mat predicted = colors.table.Classify(image);
     ImageConfusion ic{f->id, ConfusionMatrix(labels)};
-    std::vector<double> counts(static_cast<size_t>(labels) * labels, 0.0);
     for (int r = 0; r < truth.rows; ++r) {
       const uint8_t* t = truth.ptr<uint8_t>(r);
       const uint8_t* p = predicted.ptr<uint8_t>(r);
-      for (int c = 0; c < truth.cols; ++c) counts[t[c] * labels + p[c]] += 1.0;
-    }
-    for (int t = 0; t < labels; ++t) {
-      for (int p = 0; p < labels; ++p) {
-        if (counts[t * labels + p] > 0) ic.confusion.Add(t, p, counts[t * labels + p]);
-      }
+      for (int c = 0; c < truth.cols; ++c) ic.confusion.Add(t[c], p[c], 1.0);
     }
     pooled.Add(ic.confusion);
     images.push_back(std::move(ic));
@@ -553,7 +534,7 @@ TimingEvaluation SummariseTiming(const StageTimes& times) {
     if (it == times.seconds.end() || it->second.empty()) continue;
     std::vector<double> ms;
     for (double s : it->second) ms.push_back(1e3 * s);
-    out.stages.push_back({stage, static_cast<int>(ms.size()), Median(ms), Percentile(ms, 0.9)});
+    out.stages.push_back({stage, static_cast<int>(ms.size()), MedianOfFinite(ms), Percentile(ms, 0.9)});
   }
   return out;
 }
@@ -659,8 +640,8 @@ Evaluation Evaluate(const Dataset& dataset, const RobotParams& params, const std
     e.rotation.state.requested = true;
     if (!has_scan) {
       e.rotation.state = NotMeasurable(no_scan_reason);
-    } else if (!HasPoseTruth(dataset)) {
-      e.rotation.state = NotMeasurable("the scan frames have no pose_truth");
+    } else if (missing.count("rotation")) {
+      e.rotation.state = NotMeasurable(missing.at("rotation"));
     } else {
       e.rotation.state = Measurable();
     }

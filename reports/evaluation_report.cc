@@ -15,10 +15,6 @@ namespace {
 
 constexpr int kMaxScatterPointsPerMethod = 300;
 
-std::string OrDash(double value, const std::function<std::string(double)>& format) {
-  return std::isfinite(value) ? format(value) : "–";
-}
-
 std::string Count(int n) { return std::to_string(n); }
 
 std::string Join(const std::vector<std::string>& parts, const std::string& separator) {
@@ -86,20 +82,20 @@ ReportTable BandTable(const std::string& id, const std::string& caption, const s
   t.columns = {"method", "band", "n", "missing", "bias" + unit, "median |e|" + unit, "RMSE" + unit,
                "p95 |e|" + unit, "max |e|" + unit, "relative", "predicted" + unit};
   if (feet) t.columns.push_back("paper");
-  const auto length = [&](double m) { return feet ? Inches(m) : FixedDigits(100.0 * m, 2); };
+  const auto length = [&](double m) { return feet ? Inches(m) : FixedOrDash(100.0 * m, 2); };
   for (const RangeBandStats& b : bands) {
     if (b.stats.n == 0 && b.missing == 0) continue;
     std::vector<std::string> row = {b.method,
                                     b.band.label,
                                     Count(b.stats.n),
                                     Count(b.missing),
-                                    OrDash(b.stats.bias, length),
-                                    OrDash(b.stats.median_abs, length),
-                                    OrDash(b.stats.rmse, length),
-                                    OrDash(b.stats.p95_abs, length),
-                                    OrDash(b.stats.max_abs, length),
-                                    OrDash(b.stats.mean_relative, [](double v) { return Percent(v, 1); }),
-                                    OrDash(b.predicted_rms_m, length)};
+                                    length(b.stats.bias),
+                                    length(b.stats.median_abs),
+                                    length(b.stats.rmse),
+                                    length(b.stats.p95_abs),
+                                    length(b.stats.max_abs),
+                                    Percent(b.stats.mean_relative, 1),
+                                    length(b.predicted_rms_m)};
     if (feet) row.push_back(PaperFigureFor(b.band).text);
     t.rows.push_back(row);
   }
@@ -193,15 +189,14 @@ SummaryLine RotationSummary(const RotationEvaluation& r) {
   SummaryLine line{"rotation", ReportStatus::kInfo, ""};
   const RotationStats* d = DefaultEstimator(r);
   if (!d) return line;
-  const auto deg = [](double v) { return Degrees(v); };
   std::vector<std::string> parts;
   for (const RotationStats& s : r.estimators) {
     const ErrorStats& measured = r.measured_step_error.at(s.method);
     const std::string turns = s.method == "commanded" ? "commanded turns" : "measured turns (" + Count(measured.n) + ")";
     const ErrorStats& shown = s.method == "commanded" ? s.step_error : measured;
-    parts.push_back(s.method + ": " + turns + " median " + OrDash(shown.median_abs, deg) + ", max " +
-                    OrDash(shown.max_abs, deg) + "; headings after loop correction max " +
-                    OrDash(r.corrected_heading.at(s.method).max_abs, deg));
+    parts.push_back(s.method + ": " + turns + " median " + Degrees(shown.median_abs) + ", max " +
+                    Degrees(shown.max_abs) + "; headings after loop correction max " +
+                    Degrees(r.corrected_heading.at(s.method).max_abs));
   }
   // The papers' figures: turns within +-2 deg (first), 2 deg over 36 turns
   // (second): the default estimator's own measurements and the headings the
@@ -226,19 +221,18 @@ ReportSection RotationReportSection(const RotationEvaluation& r, const GnuplotOp
                "corrected max"};
   const auto list = [](const std::vector<double>& values) {
     std::vector<std::string> parts;
-    for (double v : values) parts.push_back(OrDash(v, [](double x) { return Degrees(x); }));
+    for (double v : values) parts.push_back(Degrees(v));
     return parts.empty() ? std::string("–") : Join(parts, ", ");
   };
   for (const RotationStats& e : r.estimators) {
-    const auto deg = [](double v) { return Degrees(v); };
-    t.rows.push_back({e.method, Count(e.steps), Count(e.failures), Count(e.fallbacks), OrDash(e.step_error.rmse, deg),
-                      OrDash(e.step_error.median_abs, deg), OrDash(e.step_error.p95_abs, deg),
-                      OrDash(e.step_error.max_abs, deg), OrDash(e.step_error.bias, deg), list(e.drift_deg),
+      t.rows.push_back({e.method, Count(e.steps), Count(e.failures), Count(e.fallbacks), Degrees(e.step_error.rmse),
+                      Degrees(e.step_error.median_abs), Degrees(e.step_error.p95_abs),
+                      Degrees(e.step_error.max_abs), Degrees(e.step_error.bias), list(e.drift_deg),
                       list(e.loop_residual_deg), Count(r.measured_step_error.at(e.method).n),
-                      OrDash(r.measured_step_error.at(e.method).rmse, deg),
-                      OrDash(r.measured_step_error.at(e.method).max_abs, deg),
-                      OrDash(r.corrected_heading.at(e.method).rmse, deg),
-                      OrDash(r.corrected_heading.at(e.method).max_abs, deg)});
+                      Degrees(r.measured_step_error.at(e.method).rmse),
+                      Degrees(r.measured_step_error.at(e.method).max_abs),
+                      Degrees(r.corrected_heading.at(e.method).rmse),
+                      Degrees(r.corrected_heading.at(e.method).max_abs)});
   }
   t.note = "The first paper: SURF turns within about +-2 deg; the second: about 2 deg of drift after two full turns "
            "of 18 x 20 deg (36 turns). Measured: the steps a vision method measured (any head or method of the mapper's "
@@ -305,10 +299,10 @@ SummaryLine MapSummary(const MapEvaluation& m) {
          << (c.table_i.size() - c.table_i_not_mapped) << " points (paper 18.46 cm); ";
     line.status = c.table_i_mean_error_m <= 0.1846 ? ReportStatus::kPass : ReportStatus::kWarn;
   }
-  text << "accuracy " << OrDash(100.0 * c.accuracy_m, [](double v) { return FixedDigits(v, 1); }) << " cm, completeness "
-       << OrDash(100.0 * c.completeness_m, [](double v) { return FixedDigits(v, 1); }) << " cm";
+  text << "accuracy " << FixedOrDash(100.0 * c.accuracy_m, 1) << " cm, completeness "
+       << FixedOrDash(100.0 * c.completeness_m, 1) << " cm";
   for (const PrecisionRecall& pr : c.f1) {
-    if (std::abs(pr.threshold_m - 0.10) < 1e-9) text << ", F1@0.10 m " << OrDash(pr.f1, [](double v) { return FixedDigits(v, 3); });
+    if (std::abs(pr.threshold_m - 0.10) < 1e-9) text << ", F1@0.10 m " << FixedOrDash(pr.f1, 3);
   }
   line.text = text.str();
   return line;
@@ -328,9 +322,9 @@ ReportSection MapReportSection(const MapEvaluation& m, const GnuplotOptions& gnu
   metrics.rows.push_back({"chamfer", Metres(c.chamfer_m), "mean of the two"});
   for (const PrecisionRecall& pr : c.f1) {
     metrics.rows.push_back({"F1 at " + FixedDigits(pr.threshold_m, 2) + " m",
-                            OrDash(pr.f1, [](double v) { return FixedDigits(v, 3); }),
-                            "precision " + OrDash(pr.precision, [](double v) { return FixedDigits(v, 3); }) + ", recall " +
-                                OrDash(pr.recall, [](double v) { return FixedDigits(v, 3); })});
+                            FixedOrDash(pr.f1, 3),
+                            "precision " + FixedOrDash(pr.precision, 3) + ", recall " +
+                                FixedOrDash(pr.recall, 3)});
   }
   s.tables.push_back(metrics);
 
@@ -338,9 +332,9 @@ ReportSection MapReportSection(const MapEvaluation& m, const GnuplotOptions& gnu
   table_i.columns = {"point", "mapped (x, y)", "true (x, y)", "error"};
   for (const TableIRow& row : c.table_i) {
     table_i.rows.push_back({row.label, row.mapped_xy ? XyText(*row.mapped_xy) : "not mapped", XyText(row.true_xy),
-                            OrDash(row.error_m, [](double v) { return Metres(v); })});
+                            Metres(row.error_m)});
   }
-  table_i.rows.push_back({"average", "", "", OrDash(c.table_i_mean_error_m, [](double v) { return Metres(v); })});
+  table_i.rows.push_back({"average", "", "", Metres(c.table_i_mean_error_m)});
   table_i.rows.push_back({"paper (Table I average)", "", "", "0.185"});
   table_i.note = "A point's mapped position is the nearest occupied cell centre within 0.5 m; points with none are "
                  "not mapped and left out of the average.";
@@ -411,9 +405,9 @@ SummaryLine ColorsSummary(const ColorEvaluation& c) {
   std::ostringstream text;
   text << "colour table: pixel accuracy " << Percent(c.pooled.pixel_accuracy) << " (paper SVM 98.5 %)";
   for (const ClassMetrics& m : c.pooled.classes) {
-    if (m.name != "background") text << ", " << m.name << " IoU " << OrDash(m.iou, [](double v) { return FixedDigits(v, 3); });
+    if (m.name != "background") text << ", " << m.name << " IoU " << FixedOrDash(m.iou, 3);
   }
-  text << ", mean per-image IoU " << OrDash(c.per_image.mean_image_iou, [](double v) { return FixedDigits(v, 3); });
+  text << ", mean per-image IoU " << FixedOrDash(c.per_image.mean_image_iou, 3);
   line.status = c.pooled.pixel_accuracy >= 0.985 ? ReportStatus::kPass : ReportStatus::kWarn;
   line.text = text.str();
   return line;
@@ -426,10 +420,9 @@ ReportSection ColorsReportSection(const ColorEvaluation& c, const GnuplotOptions
                          "dataset). Pooled over all pixels, and per image over the classes present in its truth.");
   ReportTable classes = MakeTable("colors_classes", "Per class (pixels)");
   classes.columns = {"class", "support (px)", "precision", "recall", "IoU", "F1", "accuracy"};
-  const auto three = [](double v) { return FixedDigits(v, 3); };
   for (const ClassMetrics& m : c.pooled.classes) {
-    classes.rows.push_back({m.name, FixedDigits(m.pixels, 0), OrDash(m.precision, three), OrDash(m.recall, three),
-                            OrDash(m.iou, three), OrDash(m.f1, three), OrDash(m.accuracy, three)});
+    classes.rows.push_back({m.name, FixedDigits(m.pixels, 0), FixedOrDash(m.precision, 3), FixedOrDash(m.recall, 3),
+                            FixedOrDash(m.iou, 3), FixedOrDash(m.f1, 3), FixedOrDash(m.accuracy, 3)});
   }
   classes.note = "Pixel accuracy " + Percent(c.pooled.pixel_accuracy) + " (the first paper's SVM: 98.5 %).";
   s.tables.push_back(classes);
@@ -452,7 +445,7 @@ ReportSection ColorsReportSection(const ColorEvaluation& c, const GnuplotOptions
     const double total = cm.TruthTotal(t);
     for (int p = 0; p < cm.labels(); ++p) {
       const double pct = total > 0 ? 100.0 * cm.at(t, p) / total : kNaN;
-      row.push_back(FixedDigits(cm.at(t, p), 0) + " (" + OrDash(pct, [](double v) { return FixedDigits(v, 2); }) + " %)");
+      row.push_back(FixedDigits(cm.at(t, p), 0) + " (" + FixedOrDash(pct, 2) + " %)");
       percents.push_back(pct);
     }
     confusion.rows.push_back(row);
@@ -479,7 +472,7 @@ ReportSection ColorsReportSection(const ColorEvaluation& c, const GnuplotOptions
   worst.columns = {"image", "mean IoU", "absent classes"};
   for (const std::string& id : c.per_image.worst) {
     for (const ImageIou& image : c.per_image.images) {
-      if (image.id == id) worst.rows.push_back({id, OrDash(image.mean_iou, three), Join(image.absent, ", ")});
+      if (image.id == id) worst.rows.push_back({id, FixedOrDash(image.mean_iou, 3), Join(image.absent, ", ")});
     }
   }
   s.tables.push_back(worst);
@@ -540,9 +533,9 @@ ReportSection NotMeasurableSection(const std::string& id, const std::string& tit
 
 }  // namespace
 
-std::string Inches(double metres, int digits) { return FixedDigits(metres / kInchM, digits); }
-std::string Metres(double metres, int digits) { return std::isfinite(metres) ? FixedDigits(metres, digits) : "–"; }
-std::string Degrees(double degrees, int digits) { return std::isfinite(degrees) ? FixedDigits(degrees, digits) : "–"; }
+std::string Inches(double metres, int digits) { return FixedOrDash(metres / kInchM, digits); }
+std::string Metres(double metres, int digits) { return FixedOrDash(metres, digits); }
+std::string Degrees(double degrees, int digits) { return FixedOrDash(degrees, digits); }
 std::string Percent(double fraction, int digits) {
   return std::isfinite(fraction) ? FixedDigits(100.0 * fraction, digits) + " %" : "–";
 }

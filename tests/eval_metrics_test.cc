@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/segments.h"
 #include "eval/color_metrics.h"
 #include "eval/error_stats.h"
 #include "eval/map_comparison.h"
@@ -29,7 +30,7 @@ TEST(ErrorStats, PercentileInterpolatesBetweenOrderStatistics) {
   EXPECT_NEAR(Percentile({4, 1, kNaN, 3, 2}, 0.95), 3.85, kTol);  // unsorted, NaN skipped
   EXPECT_NEAR(Percentile({1, 2, 3, 4}, 0.0), 1.0, kTol);
   EXPECT_NEAR(Percentile({1, 2, 3, 4}, 1.0), 4.0, kTol);
-  EXPECT_NEAR(Median({5, 1, 3}), 3.0, kTol);
+  EXPECT_NEAR(MedianOfFinite({5, 1, 3}), 3.0, kTol);
   EXPECT_TRUE(std::isnan(Percentile({}, 0.5)));
   EXPECT_THROW(Percentile({1.0}, 1.5), std::invalid_argument);
 }
