@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <tuple>
+#include <utility>
 
 #include "core/camera_model.h"
 #include "core/error.h"
@@ -180,6 +182,53 @@ std::vector<int> LowestEdgePixels(const cv::Mat& edges, int start_row) {
   return rows;
 }
 
+// The `low` and `high` quantiles of the L2 gradient magnitude over `rect`, in
+// the maps' scaled units.
+std::pair<double, double> MagnitudeQuantiles(const EdgeMap& map, const cv::Rect& rect, double low, double high) {
+  std::vector<int> squared;
+  squared.reserve(static_cast<size_t>(rect.area()));
+  for (int v = rect.y; v < rect.y + rect.height; ++v) {
+    const short* x = map.dx.ptr<short>(v);
+    const short* y = map.dy.ptr<short>(v);
+    for (int u = rect.x; u < rect.x + rect.width; ++u) squared.push_back(x[u] * x[u] + y[u] * y[u]);
+  }
+  if (squared.empty()) return {0.0, 0.0};
+  const auto at = [&](double q) {
+    auto nth = squared.begin() + static_cast<std::ptrdiff_t>(std::floor(q * static_cast<double>(squared.size() - 1)));
+    std::nth_element(squared.begin(), nth, squared.end());
+    return std::sqrt(static_cast<double>(*nth));
+  };
+  const double lo = at(low);
+  return {lo, at(high)};
+}
+
+// The floor model's mask of the image shrunk `scale` times (255 = floor).
+cv::Mat SmallFloorMask(const cv::Mat& image, const WeakEdgeOptions& o) {
+  cv::Mat bgr = image;
+  if (image.channels() == 1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+  const int s = o.mask_scale;
+  cv::Mat small;
+  cv::resize(bgr, small, cv::Size(std::max(1, bgr.cols / s), std::max(1, bgr.rows / s)), 0.0, 0.0, cv::INTER_AREA);
+  FloorSegmentationOptions f = o.floor;
+  f.sample_width_px = std::clamp(f.sample_width_px / s, 1, small.cols);
+  f.sample_height_px = std::clamp(f.sample_height_px / s, 1, small.rows);
+  f.sample_bottom_margin_px = std::min(f.sample_bottom_margin_px / s, small.rows - f.sample_height_px);
+  f.min_floor_component_px /= s * s;
+  f.max_hole_px /= s * s;
+  return SegmentFloor(small, f).floor_mask;
+}
+
+void ValidateWeakOptions(const WeakEdgeOptions& o) {
+  if (!(o.low_quantile > 0.0 && o.low_quantile <= o.high_quantile && o.high_quantile < 1.0)) {
+    FailOption("weak.low_quantile", "quantiles " + Str(o.low_quantile) + " and " + Str(o.high_quantile) +
+                                        " must satisfy 0 < low <= high < 1");
+  }
+  if (o.above_px < 1 || o.above_px > 100) FailOption("weak.above_px", "value " + Str(o.above_px) + " must be in [1, 100]");
+  if (o.mask_scale < 1 || o.mask_scale > 16) {
+    FailOption("weak.mask_scale", "value " + Str(o.mask_scale) + " must be in [1, 16]");
+  }
+}
+
 }  // namespace
 
 EdgeMap DetectEdges(const cv::Mat& image, const EdgeDetectionOptions& options) {
@@ -228,7 +277,10 @@ EdgeBoundary FindEdgeBoundary(const cv::Mat& image, const EdgeBoundaryOptions& o
   ValidateCutOff(options.ignore_bottom_rows, image.rows, "ignore_bottom_rows");
   EdgeBoundary result;
   result.edges = DetectEdges(image, options.edges);
-  result.row_px = LowestEdgeRows(result.edges, options.ignore_bottom_rows, options.edges.subpixel);
+  result.row_px = options.weak.enabled ? LowestContactRows(image, result.edges, options.ignore_bottom_rows,
+                                                          options.weak, options.edges.subpixel)
+                                            .row_px
+                                      : LowestEdgeRows(result.edges, options.ignore_bottom_rows, options.edges.subpixel);
   return result;
 }
 
@@ -300,6 +352,58 @@ ShiftRange StereoShiftRange(const RobotParams& params, double near_m, double far
                              " m ahead is seen by both heads of robot \"" + params.robot + "\"");
   }
   return {static_cast<int>(std::floor(low - margin_px)), static_cast<int>(std::ceil(high + margin_px))};
+}
+
+}  // namespace rovio
+
+namespace rovio {
+
+WeakEdgeRows LowestContactRows(const cv::Mat& image, const EdgeMap& edges, int ignore_bottom_rows,
+                               const WeakEdgeOptions& options, bool subpixel) {
+  ValidateImage(image, "image");
+  if (edges.edges.size() != image.size()) throw InputError("", "edges", "edge map and image differ in size");
+  ValidateCutOff(ignore_bottom_rows, image.rows, "ignore_bottom_rows");
+  WeakEdgeRows out;
+  const double paper_low = edges.low_abs * kEdgeGreyScale;
+  const double paper_high = edges.high_abs * kEdgeGreyScale;
+  if (options.enabled) ValidateWeakOptions(options);
+  double low = paper_low, high = paper_high;
+  if (options.enabled && edges.max_magnitude > 0.0) {
+    const cv::Rect sample = FloorSampleRect(image.size(), options.floor);
+    std::tie(low, high) = MagnitudeQuantiles(edges, sample, options.low_quantile, options.high_quantile);
+    low = std::min(low, paper_low);
+    high = std::min(std::max(high, low), paper_high);
+  }
+  out.low_abs = low / kEdgeGreyScale;
+  out.high_abs = high / kEdgeGreyScale;
+  if (!options.enabled || edges.max_magnitude <= 0.0 || (low >= paper_low && high >= paper_high)) {
+    out.row_px = LowestEdgeRows(edges, ignore_bottom_rows, subpixel);  // nothing weaker to look for
+    return out;
+  }
+  cv::Canny(edges.dx, edges.dy, out.weak_edges, low, high, true);
+  out.floor_mask = SmallFloorMask(image, options);
+  const int width = image.cols, s = options.mask_scale;
+  const cv::Mat& mask = out.floor_mask;
+  std::vector<int> rows(width, -1);
+  int open = width;
+  for (int v = image.rows - 1 - ignore_bottom_rows; v >= 0 && open > 0; --v) {
+    const uchar* weak = out.weak_edges.ptr<uchar>(v);
+    const uchar* strong = edges.edges.ptr<uchar>(v);
+    const int above = v - options.above_px;
+    const uchar* mask_row = above >= 0 ? mask.ptr<uchar>(std::min(mask.rows - 1, above / s)) : nullptr;
+    for (int u = 0; u < width; ++u) {
+      if (rows[u] >= 0 || (weak[u] == 0 && strong[u] == 0)) continue;
+      const bool floor_above = mask_row && mask_row[std::min(mask.cols - 1, u / s)] != 0;
+      if (strong[u] == 0 && floor_above) continue;  // a mark on the floor
+      rows[u] = v;
+      --open;
+    }
+  }
+  out.row_px.assign(width, kNaN);
+  for (int u = 0; u < width; ++u) {
+    if (rows[u] >= 0) out.row_px[u] = subpixel ? SubpixelRow(edges, rows[u], u) : rows[u];
+  }
+  return out;
 }
 
 }  // namespace rovio

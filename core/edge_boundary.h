@@ -34,6 +34,7 @@
 
 #include <vector>
 
+#include "core/floor_segmentation.h"
 #include "core/robot_params.h"
 
 namespace rovio {
@@ -80,8 +81,32 @@ EdgeMap DetectEdges(const cv::Mat& image, const EdgeDetectionOptions& options = 
 // (subpixel if asked, from the edge map's gradient), NaN when the column has none.
 std::vector<double> LowestEdgeRows(const EdgeMap& edges, int ignore_bottom_rows, bool subpixel);
 
+// Weak contacts. MATLAB's thresholds are fractions of the image's strongest
+// gradient, so a bright wall above a dark baseboard, or a white board, raises
+// them above the contrast of an obstacle's base on the carpet (a grey bin on
+// blue carpet: gradient 29 against a threshold of 56). With these options a
+// second Canny on the same derivatives takes thresholds from the floor itself:
+// the `high_quantile` and `low_quantile` of the gradient magnitude over the
+// floor sample (the floor segmentation's rectangle at the bottom centre), when
+// they are lower than the paper's. Its extra edges are as strong as the
+// carpet's strongest texture, so one counts only where the floor model says
+// that the image `above_px` above it is not floor (a carpet blotch, a tile's
+// grout, a plank's seam have floor on both sides). The floor model is the
+// floor segmentation's (FloorSegmentationOptions, sizes for the full image) on
+// the image shrunk `mask_scale` times (it only has to say what lies above an
+// edge). Edges the paper's thresholds find are taken as they are.
+struct WeakEdgeOptions {
+  bool enabled = false;  // the paper: off
+  double high_quantile = 0.999;
+  double low_quantile = 0.95;
+  int above_px = 6;
+  int mask_scale = 4;
+  FloorSegmentationOptions floor = RobustFloorSegmentation();
+};
+
 struct EdgeBoundaryOptions {
   EdgeDetectionOptions edges;
+  WeakEdgeOptions weak;
   // False-edge cut-off: edges in this many rows at the bottom of the image are
   // ignored (the paper does this for the low head; it gives no value).
   int ignore_bottom_rows = 0;
@@ -93,6 +118,21 @@ struct EdgeBoundary {
 };
 
 EdgeBoundary FindEdgeBoundary(const cv::Mat& image, const EdgeBoundaryOptions& options = {});
+
+// What a weak-edge search found, for overlays and tests.
+struct WeakEdgeRows {
+  std::vector<double> row_px;  // per column, NaN where none
+  cv::Mat weak_edges;          // CV_8UC1, 255 = edge of the floor-relative Canny
+  cv::Mat floor_mask;          // the floor model's mask at 1 / mask_scale, 255 = floor
+  double low_abs = 0.0;        // its thresholds (Sobel units of 8-bit grey)
+  double high_abs = 0.0;
+};
+
+// Per column the lowest edge of `edges` (the paper's) or of the weak search
+// with something other than floor above it (see WeakEdgeOptions), at or above
+// row height - 1 - ignore_bottom_rows. `image` is the one `edges` came from.
+WeakEdgeRows LowestContactRows(const cv::Mat& image, const EdgeMap& edges, int ignore_bottom_rows,
+                               const WeakEdgeOptions& options, bool subpixel);
 
 struct StereoEdgeOptions {
   EdgeDetectionOptions edges;

@@ -31,6 +31,14 @@ cv::Mat LoadFrameImage(const Dataset& dataset, const Frame& frame, const RobotPa
   return image;
 }
 
+// Whether a measured turn lies between no turn and the commanded one, widened
+// by `window_rad` (see MapperOptions::turn_window_deg).
+bool PlausibleTurn(double measured_rad, double commanded_rad, double window_rad) {
+  const double lo = std::min(0.0, commanded_rad) - window_rad;
+  const double hi = std::max(0.0, commanded_rad) + window_rad;
+  return measured_rad >= lo && measured_rad <= hi;
+}
+
 Pose2D PoseFromTruth(const FramePose& truth) { return {truth.x_m, truth.y_m, DegToRad(truth.yaw_deg)}; }
 
 Pose2D Compose(const Eigen::Isometry2d& correction, const Pose2D& pose) {
@@ -208,8 +216,14 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
         RotationHints head_hints = hints;
         head_hints.before_range_m = is_down ? observations[k].down_ranges_m : observations[k].up_ranges_m;
         head_hints.before_boundary_row_px = is_down ? observations[k].down_rows_px : observations[k].up_rows_px;
-        const RotationEstimate estimate = attempt.estimator.Estimate(is_down ? down[k] : up[k],
-                                                                     is_down ? down[next] : up[next], head_hints);
+        RotationEstimate estimate = attempt.estimator.Estimate(is_down ? down[k] : up[k],
+                                                               is_down ? down[next] : up[next], head_hints);
+        // The closing pair is no commanded turn (a lost turn anywhere widens it): not checked.
+        if (estimate.ok && next != 0 && !PlausibleTurn(estimate.yaw_rad, commanded, DegToRad(options.turn_window_deg))) {
+          estimate.ok = false;
+          estimate.reason = "measured " + Degrees(estimate.yaw_rad) + " deg, outside 0.." + Degrees(commanded) +
+                            " deg widened by " + Degrees(DegToRad(options.turn_window_deg)) + " deg";
+        }
         if (s.rotation_source.empty() || estimate.ok) {
           s.rotation = estimate;
           s.rotation_source = attempt.name;

@@ -17,6 +17,7 @@
 #include "core/dataset.h"
 #include "core/edge_boundary.h"
 #include "core/floor_segmentation.h"
+#include "core/head_agreement.h"
 #include "core/occupancy_grid.h"
 #include "core/ranging.h"
 #include "core/robot_params.h"
@@ -52,6 +53,12 @@ struct MapperOptions {
     o.method = RotationMethod::kOrb;
     return o;
   }();
+  // A measured turn is believed only between a lost turn (0) and the command,
+  // widened by this much on both sides: a Rovio told to turn 20 deg left turns
+  // about that much or not at all, never 17 deg right. Phase correlation on a
+  // plain wall aliases to such turns; an implausible reading goes on to the
+  // next estimator. +infinity: no check.
+  double turn_window_deg = 8.0;
   bool oracle = false;              // poses from pose_truth (evaluation only)
   bool scan_matching = true;
   int false_edge_rows = 0;          // down head: edges in this many bottom rows are carpet
@@ -63,6 +70,19 @@ struct MapperOptions {
     o.channels = EdgeChannels::kLargestChannel;
     return o;
   }();
+  // Edges: also the weak contacts the paper's thresholds miss, where the floor
+  // model says what lies above them is not floor (core/edge_boundary.h
+  // WeakEdgeOptions; enabled = false: the paper's lowest edge).
+  WeakEdgeOptions weak_edges = [] {
+    WeakEdgeOptions o;
+    o.enabled = true;
+    return o;
+  }();
+  // Edges: each head's boundary is checked against the other head's image
+  // (core/head_agreement.h); a contradicted one is dropped. false: the papers'
+  // pipelines, every boundary taken as it is.
+  bool head_check = true;
+  HeadAgreementOptions head_agreement;  // row_noise_px is replaced by the ranger's
   double max_range_m = 2.5;         // ranges beyond are rays that only clear
   FloorSegmentationOptions floor = RobustFloorSegmentation();  // ObstacleMethod::kFloor
   ColumnRangerOptions ranging;      // bearing mode, stereo matching, row noise

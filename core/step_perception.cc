@@ -1,6 +1,7 @@
 #include "core/step_perception.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <optional>
 
@@ -37,7 +38,12 @@ StepPerception::StepPerception(const RobotParams& params, const std::string& par
       ranger_(params, LoadRangingSection(params, params_file), options.ranging),
       layout_(SegmentLayoutOf(params, options.segments)),
       flat_down_(params, Head::kDown),
-      flat_up_(params, Head::kUp) {
+      flat_up_(params, Head::kUp),
+      head_checker_(params, [&] {
+        HeadAgreementOptions o = options.head_agreement;
+        o.row_noise_px = ranger_.row_noise_px();
+        return o;
+      }()) {
   // A curve method needs its curve: fail now, before any image is read.
   for (RangingMethod method : methods_.used) {
     const std::vector<double> none(params.width, std::numeric_limits<double>::quiet_NaN());
@@ -49,7 +55,9 @@ StepPerception::StepPerception(const RobotParams& params, const std::string& par
   stereo_.edges = options.edges;
   down_edges_.edges = options.edges;
   down_edges_.ignore_bottom_rows = options.false_edge_rows;
+  down_edges_.weak = options.weak_edges;
   up_edges_.edges = options.edges;
+  up_edges_.weak = options.weak_edges;
   floor_ = options.floor;
 }
 
@@ -57,26 +65,50 @@ StepPerception::Observation StepPerception::Observe(const cv::Mat& down, const c
                                                     StageTimes* timing) const {
   std::vector<double> rows_down, rows_up, stereo_down, stereo_up;
   std::optional<ScopedStageTimer> obstacles_timer(std::in_place, timing, "obstacles");
-  if (options_.obstacles == ObstacleMethod::kEdges && Uses(methods_, methods_.stereo)) {
-    const StereoEdgeMatch match = MatchStereoEdges(up, down, stereo_);
-    rows_down = LowestEdgeRows(match.down_edges, options_.false_edge_rows, true);
-    rows_up = match.row_up_px;
-    stereo_down = match.row_down_px;
-    stereo_up = match.row_up_px;
-  } else if (options_.obstacles == ObstacleMethod::kEdges) {
-    rows_down = FindEdgeBoundary(down, down_edges_).row_px;
-    if (Uses(methods_, methods_.up)) rows_up = FindEdgeBoundary(up, up_edges_).row_px;
+  Observation out;
+  if (options_.obstacles == ObstacleMethod::kEdges) {
+    EdgeMap down_map, up_map;
+    if (Uses(methods_, methods_.stereo)) {
+      StereoEdgeMatch match = MatchStereoEdges(up, down, stereo_);
+      rows_down = LowestContactRows(down, match.down_edges, options_.false_edge_rows, options_.weak_edges, true).row_px;
+      rows_up = options_.weak_edges.enabled
+                    ? LowestContactRows(up, match.up_edges, 0, options_.weak_edges, true).row_px
+                    : match.row_up_px;
+      stereo_down = match.row_down_px;
+      down_map = std::move(match.down_edges);
+      up_map = std::move(match.up_edges);
+    } else {
+      EdgeBoundary d = FindEdgeBoundary(down, down_edges_);
+      EdgeBoundary u = FindEdgeBoundary(up, up_edges_);  // also the rotation estimator's hints
+      rows_down = std::move(d.row_px);
+      rows_up = std::move(u.row_px);
+      down_map = std::move(d.edges);
+      up_map = std::move(u.edges);
+    }
+    if (options_.head_check) {
+      out.head_check = head_checker_.Check(rows_down, down_map, rows_up, up_map);
+      rows_down = out.head_check.down.rows_px;
+      rows_up = out.head_check.up.rows_px;
+      // Stereo triangulates the boundaries both heads agreed on (the paper's
+      // pairing, the first down edge in a shift window, takes whatever edge it
+      // meets: 22 cm median error at 3-4 ft on a baseboard room).
+      if (!stereo_down.empty()) {
+        for (size_t u = 0; u < stereo_down.size(); ++u) {
+          stereo_down[u] = out.head_check.down.verdicts[u] == HeadVerdict::kAgreed
+                               ? rows_down[u]
+                               : std::numeric_limits<double>::quiet_NaN();
+        }
+      }
+    }
+    stereo_up = rows_up;
   } else {
     rows_down = SegmentFloor(down, floor_).row_px;
     rows_up = SegmentFloor(up, floor_).row_px;
     stereo_down = rows_down;
     stereo_up = rows_up;
   }
-  // The up head's boundary also serves the rotation estimator's hints.
-  if (rows_up.empty()) rows_up = FindEdgeBoundary(up, up_edges_).row_px;
   obstacles_timer.reset();
   const ScopedStageTimer ranging_timer(timing, "ranging");
-  Observation out;
   std::vector<SegmentRanges> segments;
   for (RangingMethod method : methods_.used) {
     const bool stereo = method == methods_.stereo;

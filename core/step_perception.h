@@ -14,6 +14,7 @@
 
 #include "core/edge_boundary.h"
 #include "core/floor_segmentation.h"
+#include "core/head_agreement.h"
 #include "core/ranging.h"
 #include "core/robot_params.h"
 #include "core/scan_mapper.h"
@@ -45,6 +46,9 @@ class StepPerception {
     // configuration has no stereo method).
     std::vector<double> stereo_down_rows_px;
     std::vector<double> stereo_up_rows_px;
+    // Edges with head_check: what the check said of each head's columns (the
+    // rows above are the accepted ones); empty otherwise.
+    HeadAgreement head_check;
   };
 
   // `timing` (may be null) gets "obstacles" and "ranging".
@@ -65,6 +69,7 @@ class StepPerception {
   EdgeBoundaryOptions down_edges_;
   EdgeBoundaryOptions up_edges_;
   FloorSegmentationOptions floor_;
+  HeadAgreementChecker head_checker_;
 };
 
 }  // namespace rovio

@@ -1,0 +1,169 @@
+#include "core/head_agreement.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/error.h"
+
+namespace rovio {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+void CheckOption(bool ok, const std::string& name, double value, const std::string& rule) {
+  if (!ok) throw InputError("", "head_agreement." + name, "value " + std::to_string(value) + " " + rule);
+}
+
+void ValidateOptions(const HeadAgreementOptions& o) {
+  CheckOption(std::isfinite(o.sigmas) && o.sigmas > 0.0, "sigmas", o.sigmas, "must be > 0");
+  CheckOption(std::isfinite(o.min_tolerance_px) && o.min_tolerance_px >= 0.0, "min_tolerance_px", o.min_tolerance_px,
+              "must be >= 0");
+  CheckOption(std::isfinite(o.row_noise_px) && o.row_noise_px >= 0.0, "row_noise_px", o.row_noise_px, "must be >= 0");
+  CheckOption(std::isfinite(o.support_window_px) && o.support_window_px >= 0.0 && o.support_window_px <= 50.0,
+              "support_window_px", o.support_window_px, "must be in [0, 50]");
+  CheckOption(o.support_quantile > 0.0 && o.support_quantile < 1.0, "support_quantile", o.support_quantile,
+              "must be in (0, 1)");
+  CheckOption(std::isfinite(o.support_factor) && o.support_factor > 0.0, "support_factor", o.support_factor,
+              "must be > 0");
+}
+
+// Where the floor point seen at (u, v) by `own` appears in `other`'s image; NaN
+// when the ray does not reach the floor, (inf, inf) when it is behind `other`.
+Eigen::Vector2d FloorPointInOther(const HeadRays& own, const Eigen::Vector3d& ray, const HeadRays& other) {
+  if (!(ray.z() < 0.0)) return Eigen::Vector2d::Constant(kNaN);
+  const Eigen::Vector3d centre = own.centre_robot();
+  const Eigen::Vector3d floor_point = centre + (-centre.z() / ray.z()) * ray;
+  const Eigen::Vector3d in_camera = other.camera_to_robot().inverse() * floor_point;
+  if (!(in_camera.z() > 1e-6)) return Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  return other.camera().Project(in_camera);
+}
+
+bool InsideImage(const Eigen::Vector2d& px, int width, int height) {
+  return px.x() >= -0.5 && px.x() <= width - 0.5 && px.y() >= -0.5 && px.y() <= height - 0.5;
+}
+
+// Largest |d/dv| (Sobel units of 8-bit grey) in column u within rows [lo, hi].
+double ColumnGradientMax(const EdgeMap& edges, int u, double lo, double hi) {
+  const int first = std::max(0, static_cast<int>(std::floor(lo)));
+  const int last = std::min(edges.dy.rows - 1, static_cast<int>(std::ceil(hi)));
+  int best = 0;
+  for (int v = first; v <= last; ++v) best = std::max(best, std::abs(static_cast<int>(edges.dy.at<int16_t>(v, u))));
+  return best / kEdgeGreyScale;
+}
+
+}  // namespace
+
+const char* HeadVerdictName(HeadVerdict verdict) {
+  switch (verdict) {
+    case HeadVerdict::kNone: return "none";
+    case HeadVerdict::kAgreed: return "agreed";
+    case HeadVerdict::kSupported: return "supported";
+    case HeadVerdict::kUnseen: return "unseen";
+    case HeadVerdict::kRejected: return "rejected";
+  }
+  return "none";
+}
+
+int HeadCheck::Count(HeadVerdict verdict) const {
+  return static_cast<int>(std::count(verdicts.begin(), verdicts.end(), verdict));
+}
+
+double FloorGradientLevel(const EdgeMap& edges, const std::vector<double>& rows_px, double quantile) {
+  if (edges.dy.empty() || edges.dy.type() != CV_16SC1) throw InputError("", "edges.dy", "expected a CV_16SC1 map");
+  CheckColumnCount(rows_px, edges.dy.cols, "rows_px");
+  std::vector<int> histogram(32769, 0);
+  int64_t count = 0;
+  for (int u = 0; u < edges.dy.cols; u += 2) {
+    if (!std::isfinite(rows_px[u])) continue;
+    for (int v = static_cast<int>(std::ceil(rows_px[u])) + 3; v < edges.dy.rows; v += 2) {
+      ++histogram[std::abs(static_cast<int>(edges.dy.at<int16_t>(v, u)))];
+      ++count;
+    }
+  }
+  if (count == 0) return 0.0;
+  const int64_t rank = static_cast<int64_t>(std::floor(quantile * static_cast<double>(count - 1)));
+  int64_t seen = 0;
+  for (size_t value = 0; value < histogram.size(); ++value) {
+    seen += histogram[value];
+    if (seen > rank) return static_cast<double>(value) / kEdgeGreyScale;
+  }
+  return 0.0;
+}
+
+HeadAgreementChecker::HeadAgreementChecker(const RobotParams& params, const HeadAgreementOptions& options)
+    : params_(params), options_(options), down_(params, Head::kDown), up_(params, Head::kUp) {
+  ValidateOptions(options);
+}
+
+HeadCheck HeadAgreementChecker::CheckHead(const HeadRays& own, const std::vector<double>& own_rows,
+                                          const HeadRays& other, const std::vector<double>& other_rows,
+                                          const EdgeMap& other_edges, double other_level) const {
+  const int width = params_.width, height = params_.height;
+  HeadCheck check;
+  check.rows_px = own_rows;
+  check.verdicts.assign(own_rows.size(), HeadVerdict::kNone);
+  // Rays of each boundary pixel and of the pixel one row below: the second
+  // gives how fast the projected row moves per row of this image.
+  std::vector<cv::Point2d> pixels;
+  std::vector<int> columns;
+  for (int u = 0; u < width; ++u) {
+    if (!std::isfinite(own_rows[u])) continue;
+    pixels.emplace_back(u, own_rows[u]);
+    pixels.emplace_back(u, own_rows[u] + 1.0);
+    columns.push_back(u);
+  }
+  const std::vector<Eigen::Vector3d> rays = own.RaysRobot(pixels);
+  const double threshold = options_.support_factor * other_level;
+  for (size_t i = 0; i < columns.size(); ++i) {
+    const int u = columns[i];
+    const Eigen::Vector2d at = FloorPointInOther(own, rays[2 * i], other);
+    if (!at.allFinite() && std::isnan(at.x())) continue;  // above the horizon: no floor point, no range
+    HeadVerdict& verdict = check.verdicts[u];
+    if (!at.allFinite() || !InsideImage(at, width, height)) {
+      verdict = HeadVerdict::kUnseen;
+      continue;
+    }
+    const Eigen::Vector2d below = FloorPointInOther(own, rays[2 * i + 1], other);
+    const double rate = below.allFinite() ? std::abs(below.y() - at.y()) : 0.0;
+    const double tolerance =
+        options_.sigmas * options_.row_noise_px * std::sqrt(1.0 + rate * rate) + options_.min_tolerance_px;
+    const int column = std::clamp(static_cast<int>(std::lround(at.x())), 0, width - 1);
+    const double other_row = other_rows[column];
+    if (std::isfinite(other_row) && std::abs(other_row - at.y()) <= tolerance) {
+      verdict = HeadVerdict::kAgreed;
+    } else if (other_level > 0.0 &&
+               ColumnGradientMax(other_edges, column, at.y() - options_.support_window_px,
+                                 at.y() + options_.support_window_px) > threshold) {
+      verdict = HeadVerdict::kSupported;
+    } else {
+      verdict = HeadVerdict::kRejected;
+      check.rows_px[u] = kNaN;
+    }
+  }
+  return check;
+}
+
+HeadAgreement HeadAgreementChecker::Check(const std::vector<double>& down_rows_px, const EdgeMap& down_edges,
+                                          const std::vector<double>& up_rows_px, const EdgeMap& up_edges) const {
+  CheckColumnCount(down_rows_px, params_.width, "down_rows_px");
+  CheckColumnCount(up_rows_px, params_.width, "up_rows_px");
+  for (const EdgeMap* e : {&down_edges, &up_edges}) {
+    if (e->dy.empty() || e->dy.cols != params_.width || e->dy.rows != params_.height) {
+      throw InputError("", "edges", "edge maps must be " + std::to_string(params_.width) + "x" +
+                                        std::to_string(params_.height));
+    }
+  }
+  const double down_level = FloorGradientLevel(down_edges, down_rows_px, options_.support_quantile);
+  const double up_level = FloorGradientLevel(up_edges, up_rows_px, options_.support_quantile);
+  HeadAgreement out;
+  out.down = CheckHead(down_, down_rows_px, up_, up_rows_px, up_edges, up_level);
+  out.up = CheckHead(up_, up_rows_px, down_, down_rows_px, down_edges, down_level);
+  out.down.floor_gradient_level = down_level;
+  out.up.floor_gradient_level = up_level;
+  return out;
+}
+
+}  // namespace rovio
