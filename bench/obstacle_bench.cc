@@ -15,6 +15,8 @@
 #include "core/allocator_tuning.h"
 #include "core/edge_boundary.h"
 #include "core/floor_segmentation.h"
+#include "core/head_agreement.h"
+#include "core/scan_mapper.h"
 #include "datasets/renderer.h"
 #include "datasets/scene.h"
 #include "datasets/synth.h"
@@ -96,6 +98,23 @@ void BM_EdgeBoundary_OneHeadColour(benchmark::State& state) {
   Measure(state, 1, [&] { benchmark::DoNotOptimize(rovio::FindEdgeBoundary(SharedFrames().down, options).row_px.data()); });
 }
 BENCHMARK(BM_EdgeBoundary_OneHeadColour)->Unit(benchmark::kMillisecond);
+
+// What rovio-mapper does per step by default (MapperOptions): both heads'
+// colour edges with the weak floor contacts, then the head agreement check. Two
+// images per call.
+void BM_MapperObstacles_BothHeads(benchmark::State& state) {
+  const rovio::MapperOptions mapper;
+  rovio::EdgeBoundaryOptions options;
+  options.edges = mapper.edges;
+  options.weak = mapper.weak_edges;
+  const rovio::HeadAgreementChecker checker(rovio::LoadRobot("rovio-a"), mapper.head_agreement);
+  Measure(state, 2, [&] {
+    const rovio::EdgeBoundary down = rovio::FindEdgeBoundary(SharedFrames().down, options);
+    const rovio::EdgeBoundary up = rovio::FindEdgeBoundary(SharedFrames().up, options);
+    benchmark::DoNotOptimize(checker.Check(down.row_px, down.edges, up.row_px, up.edges).down.rows_px.data());
+  });
+}
+BENCHMARK(BM_MapperObstacles_BothHeads)->Unit(benchmark::kMillisecond);
 
 // Two images per call: the per-image figure is half the pair's time.
 void BM_EdgeBoundary_UpDownPair(benchmark::State& state) {

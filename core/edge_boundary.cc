@@ -82,9 +82,18 @@ cv::Mat Smoothed(const cv::Mat& image, const EdgeDetectionOptions& o) {
   cv::Mat scaled;
   if (image.channels() == 3 && o.channels == EdgeChannels::kLargestChannel) {
     // Three channels at the grey path's precision (blurring in 8 bits is
-    // faster, but its rounding turns carpet tufts into edges).
+    // faster, but its rounding turns carpet tufts into edges), and the two
+    // Gaussians as one: their variances add (sigma 2.0 for the defaults), with
+    // a kernel of +-3 sigma (13 taps instead of 7 + 13; a third less time).
     image.convertTo(scaled, CV_16SC3, kEdgeGreyScale);
-    Blur(scaled, o);
+    const double paper_sigma =
+        o.blur_size_px <= 1 ? 0.0
+                            : (o.blur_sigma_px > 0.0 ? o.blur_sigma_px : 0.3 * ((o.blur_size_px - 1) * 0.5 - 1.0) + 0.8);
+    const double sigma = std::sqrt(paper_sigma * paper_sigma + o.matlab_sigma_px * o.matlab_sigma_px);
+    if (sigma > 0.0) {
+      const int kernel = 2 * static_cast<int>(std::ceil(3.0 * sigma)) + 1;
+      cv::GaussianBlur(scaled, scaled, cv::Size(kernel, kernel), sigma, sigma, cv::BORDER_REPLICATE);
+    }
     return scaled;
   }
   cv::Mat grey;
