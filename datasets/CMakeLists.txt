@@ -6,6 +6,16 @@ set(ROVIO_EMBEDDED
   world_lab:worlds/lab.json
   world_arena:worlds/arena.json
   world_range:worlds/range.json
+  world_baseboard_dark:worlds/baseboard-dark.json
+  world_baseboard_light:worlds/baseboard-light.json
+  world_bare_walls:worlds/bare-walls.json
+  world_hardwood:worlds/hardwood.json
+  world_tiles:worlds/tiles.json
+  world_rug:worlds/rug.json
+  world_dim:worlds/dim.json
+  world_bright:worlds/bright.json
+  world_legs:worlds/legs.json
+  world_clutter:worlds/clutter.json
   robot_a:robots/rovio-a.params.json
   robot_b:robots/rovio-b.params.json)
 set(embedded_cc "${CMAKE_CURRENT_BINARY_DIR}/builtin_data_embedded.cc")

@@ -315,6 +315,10 @@ namespace {
 std::vector<bool> UsedMaterials(const Scene& scene) {
   std::vector<bool> used(scene.materials.size(), false);
   used[scene.floor_material] = true;
+  for (const FloorPatch& patch : scene.floor_patches) {
+    used[patch.material] = true;
+    if (patch.border_material >= 0) used[patch.border_material] = true;
+  }
   for (const Shape& shape : scene.shapes) {
     used[shape.material] = true;
     for (const Decal& decal : shape.decals) used[decal.material] = true;
@@ -345,6 +349,11 @@ void PrepareSceneTextures(Scene& scene, uint64_t seed) {
     const uint64_t h = SplitMix64(seed * 1315423911ull + i);
     scene.shapes[i].texture_offset = {Wrap01(static_cast<double>(h & 0xFFFFFF) / 0xFFFFFF) * 10.0,
                                       Wrap01(static_cast<double>((h >> 24) & 0xFFFFFF) / 0xFFFFFF) * 10.0};
+  }
+  for (size_t i = 0; i < scene.floor_patches.size(); ++i) {
+    const uint64_t h = SplitMix64(~seed * 2654435761ull + i);  // a stream apart from the shapes'
+    scene.floor_patches[i].texture_offset = {Wrap01(static_cast<double>(h & 0xFFFFFF) / 0xFFFFFF) * 10.0,
+                                             Wrap01(static_cast<double>((h >> 24) & 0xFFFFFF) / 0xFFFFFF) * 10.0};
   }
 }
 
@@ -460,6 +469,28 @@ std::shared_ptr<const Renderer::RayMap> Renderer::Rays(const RobotParams& params
 
 namespace {
 
+// The material of the floor at a point and its texture coordinates there: a
+// rug's (in the rug's own frame, so its texture turns with it) or the floor's.
+// A rug is part of the floor: it changes only how the floor looks, never what a
+// ray hits, so the column truth and the shading treat it as floor.
+struct FloorSpot {
+  int material = 0;
+  Eigen::Vector2d st = Eigen::Vector2d::Zero();
+};
+
+FloorSpot FloorMaterialAt(const Scene& scene, const Eigen::Vector2d& p) {
+  // The last rug listed lies on top where rugs overlap.
+  for (auto it = scene.floor_patches.rbegin(); it != scene.floor_patches.rend(); ++it) {
+    const FloorPatch& rug = *it;
+    const Eigen::Vector2d local = Eigen::Rotation2Dd(-rug.yaw_rad) * (p - rug.center);
+    const Eigen::Vector2d margin = rug.half_size - local.cwiseAbs();
+    if (margin.minCoeff() < 0.0) continue;
+    const bool border = rug.border_material >= 0 && margin.minCoeff() < rug.border_m;
+    return {border ? rug.border_material : rug.material, local + rug.texture_offset};
+  }
+  return {scene.floor_material, p};
+}
+
 // What the camera sees at a hit: albedo, emission and the light it receives.
 Surface Shade(const Scene& scene, const std::vector<ShapeGeometry>& geometry, const cv::Mat1f& floor_shading, const Eigen::Vector2d& floor_origin,
               double floor_cell, const FrameLight& light, const Ray& ray, const Hit& hit,
@@ -476,12 +507,14 @@ Surface Shade(const Scene& scene, const std::vector<ShapeGeometry>& geometry, co
     return out;
   }
   if (hit.shape == kFloor) {
-    const Material& m = scene.materials[scene.floor_material];
-    out.material = scene.floor_material;
     // The floor's footprint stretches along the ray at grazing angles.
     const float grazing = static_cast<float>(std::max(0.02, std::abs(ray.dir.z())));
-    const float fp = footprint / std::sqrt(grazing);
-    out.albedo = m.map ? m.map->Sample(static_cast<float>(p.x()), static_cast<float>(p.y()), fp) : m.colors[0];
+    const FloorSpot spot = FloorMaterialAt(scene, p.head<2>());
+    const Material& m = scene.materials[spot.material];
+    out.material = spot.material;
+    out.albedo = m.map ? m.map->Sample(static_cast<float>(spot.st.x()), static_cast<float>(spot.st.y()),
+                                       footprint / std::sqrt(grazing))
+                       : m.colors[0];
     out.emissive = static_cast<float>(m.emissive);
     // Bilinear look-up of the shading map.
     const double gx = (p.x() - floor_origin.x()) / floor_cell - 0.5, gy = (p.y() - floor_origin.y()) / floor_cell - 0.5;
@@ -597,6 +630,7 @@ void ComputeColumnTruth(const Scene& scene, const FrameContext& ctx, const Rende
   // Walk up each column from the bottom row, two rows at a time, to the first
   // pixel centre that does not see floor. (Only something under two pixels tall
   // with floor visible above it could slip between; no scene object is so flat.)
+  // A rug is floor here too: it is no shape, so rays through it hit the floor.
   const auto sees_floor = [&](int u, int v) {
     return trace_robot_dir(rays.centres[static_cast<size_t>(v) * w + u]).first.shape == kFloor;
   };

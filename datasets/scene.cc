@@ -10,10 +10,10 @@
 namespace rovio {
 namespace {
 
-const std::set<std::string> kTextureKinds = {"plain", "carpet", "wall",  "cardboard", "ribbed",
-                                             "wood",  "fabric", "metal", "chessboard"};
-const std::set<std::string> kObjectTypes = {"room",  "wall", "box",  "cylinder",
-                                            "cone",  "chair", "desk", "panel"};
+const std::set<std::string> kTextureKinds = {"plain",  "carpet", "wall",  "cardboard", "ribbed",   "wood",
+                                             "fabric", "metal",  "tiles", "planks",    "chessboard"};
+const std::set<std::string> kObjectTypes = {"room",  "wall", "box",  "cylinder", "cone",
+                                            "chair", "desk", "panel", "rug"};
 
 // sRGB in [0, 1] as written in scene files -> linear RGB used for shading.
 float SrgbToLinear(double c) {
@@ -36,8 +36,34 @@ Eigen::Vector3d Point3(const JsonFields& f, const std::string& key) {
   return {p[0], p[1], p[2]};
 }
 
+// A field that only one texture kind reads: given with another kind it is an error,
+// like a misspelt field, rather than silently ignored.
+double TextureFieldOr(const JsonFields& f, const Material& m, const std::string& key,
+                      const std::set<std::string>& kinds, double fallback, double min, double max) {
+  if (f.Has(key) && !kinds.count(m.texture)) {
+    std::string names;
+    for (const std::string& kind : kinds) names += (names.empty() ? "\"" : " or \"") + kind + "\"";
+    f.Fail(key, "only read by texture " + names + " (this material's is \"" + m.texture + "\")");
+  }
+  return f.NumberOr(key, fallback, min, max);
+}
+
+// Joint and repeat sizes of the wall, tiles and planks textures.
+void ParseTextureSizes(const JsonFields& f, Material& m) {
+  m.baseboard_m = TextureFieldOr(f, m, "baseboard_m", {"wall"}, m.baseboard_m, 0.0, 1.0);
+  m.tile_m = TextureFieldOr(f, m, "tile_m", {"tiles"}, m.tile_m, 0.02, 2.0);
+  m.plank_m = TextureFieldOr(f, m, "plank_m", {"planks"}, m.plank_m, 0.02, 1.0);
+  const double pitch = m.texture == "planks" ? m.plank_m : m.tile_m;
+  m.grout_m = TextureFieldOr(f, m, "grout_m", {"tiles", "planks"}, m.texture == "planks" ? 0.0015 : 0.004, 0.0, 0.05);
+  if (m.grout_m > pitch / 4.0) {
+    f.Fail("grout_m", "joint of " + FormatMetres(m.grout_m) + " m is wider than a quarter of the " +
+                          (m.texture == "planks" ? "plank (plank_m " : "tile (tile_m ") + FormatMetres(pitch) + " m)");
+  }
+}
+
 Material MaterialFromJson(const std::string& name, const JsonFields& f) {
-  f.RejectUnknownKeys({"texture", "colors", "texel_m", "emissive", "feature_density", "class"});
+  f.RejectUnknownKeys({"texture", "colors", "texel_m", "emissive", "feature_density", "class", "baseboard_m",
+                       "tile_m", "plank_m", "grout_m"});
   Material m;
   m.name = name;
   m.texture = f.ChoiceOr("texture", kTextureKinds, "plain");
@@ -60,6 +86,7 @@ Material MaterialFromJson(const std::string& name, const JsonFields& f) {
   m.emissive = f.NumberOr("emissive", 0.0, 0.0, 5.0);
   m.feature_density = f.NumberOr("feature_density", 1.0, 0.0, 10.0);
   m.mask_class = f.StringOr("class", "");
+  ParseTextureSizes(f, m);
   return m;
 }
 
@@ -274,6 +301,30 @@ class SceneBuilder {
     scene_.shapes.push_back(s);
   }
 
+  // A rug: a rectangle of floor in other materials. No shape: it stands in no
+  // one's way, casts no shadow and is floor to the column truth.
+  void Rug(const JsonFields& f) {
+    f.RejectUnknownKeys({"type", "label", "center", "size_m", "yaw_deg", "material", "border_material", "border_m"});
+    FloorPatch patch;
+    patch.center = Point2(f, "center");
+    const std::vector<double> size = f.Numbers("size_m", 2, 0.05, 100.0);
+    patch.half_size = Eigen::Vector2d(size[0], size[1]) / 2.0;
+    patch.yaw_rad = DegToRad(f.NumberOr("yaw_deg", 0.0, -360.0, 360.0));
+    patch.material = Material(f, "material", "rug_red");
+    if (f.Has("border_material")) {
+      patch.border_material = Material(f, "border_material", "");
+      patch.border_m = f.NumberOr("border_m", 0.08, 0.001, 50.0);
+      if (patch.border_m >= patch.half_size.minCoeff()) {
+        f.Fail("border_m", "border of " + FormatMetres(patch.border_m) + " m leaves no middle on a rug " +
+                               FormatMetres(size[0]) + " x " + FormatMetres(size[1]) + " m");
+      }
+    } else if (f.Has("border_m")) {
+      f.Fail("border_m", "a border needs a border_material");
+    }
+    patch.object = scene_.AddObject(f.StringOr("label", "rug"), "rug");
+    scene_.floor_patches.push_back(patch);
+  }
+
   void Object(const JsonFields& f) {
     const std::string type = f.Choice("type", kObjectTypes);
     if (type == "room") Room(f);
@@ -283,6 +334,7 @@ class SceneBuilder {
     else if (type == "cone") Cone(f);
     else if (type == "chair") Chair(f);
     else if (type == "desk") Desk(f);
+    else if (type == "rug") Rug(f);
     else Panel(f);
   }
 
@@ -395,12 +447,16 @@ Scene SceneFromJson(const Json& json, const std::string& file) {
 
 Scene LoadScene(const std::string& path) { return SceneFromJson(ReadJsonFile(path), path); }
 
-std::vector<std::string> BuiltinWorldNames() { return {"lab", "arena", "range"}; }
+std::vector<std::string> BuiltinWorldNames() {
+  std::vector<std::string> names;
+  for (const BuiltinWorldFile& world : BuiltinWorldFiles()) names.push_back(world.name);
+  return names;
+}
 
 std::string BuiltinWorldJson(const std::string& name) {
-  if (name == "lab") return BuiltinWorldLabJson();
-  if (name == "arena") return BuiltinWorldArenaJson();
-  if (name == "range") return BuiltinWorldRangeJson();
+  for (const BuiltinWorldFile& world : BuiltinWorldFiles()) {
+    if (name == world.name) return world.json;
+  }
   return "";
 }
 
@@ -445,6 +501,17 @@ std::vector<Eigen::Vector2d> ShapeFootprint(const Shape& s) {
       }
       break;
     }
+  }
+  return polygon;
+}
+
+std::vector<Eigen::Vector2d> FloorPatchPolygon(const FloorPatch& patch) {
+  const Eigen::Rotation2Dd R(patch.yaw_rad);
+  const Eigen::Vector2d h = patch.half_size;
+  std::vector<Eigen::Vector2d> polygon;
+  for (const Eigen::Vector2d& corner : {Eigen::Vector2d(h.x(), h.y()), Eigen::Vector2d(-h.x(), h.y()),
+                                        Eigen::Vector2d(-h.x(), -h.y()), Eigen::Vector2d(h.x(), -h.y())}) {
+    polygon.push_back(patch.center + R * corner);
   }
   return polygon;
 }
@@ -514,7 +581,18 @@ Json SceneTruthJson(const Scene& scene) {
                            {"radius_m", s.radius_bottom}});
     }
   }
-  return {{"obstacles", obstacles}, {"landmarks", landmarks}};
+  // Rugs are floor: listed apart, so that nothing takes them for obstacles.
+  Json floor_patches = Json::array();
+  for (const FloorPatch& patch : scene.floor_patches) {
+    Json polygon = Json::array();
+    for (const Eigen::Vector2d& p : FloorPatchPolygon(patch)) polygon.push_back({p.x(), p.y()});
+    floor_patches.push_back({{"label", scene.objects[patch.object].label},
+                             {"object", patch.object},
+                             {"polygon", polygon},
+                             {"material", scene.materials[patch.material].name},
+                             {"border_m", patch.border_material >= 0 ? patch.border_m : 0.0}});
+  }
+  return {{"obstacles", obstacles}, {"landmarks", landmarks}, {"floor_patches", floor_patches}};
 }
 
 }  // namespace rovio

@@ -21,12 +21,16 @@ class Texture;  // datasets/texture.h
 
 struct Material {
   std::string name;
-  std::string texture = "plain";  // plain|carpet|wall|cardboard|ribbed|wood|fabric|metal|chessboard
+  std::string texture = "plain";  // plain|carpet|wall|cardboard|ribbed|wood|fabric|metal|tiles|planks|chessboard
   std::vector<cv::Vec3f> colors;  // linear RGB in [0, 1]
   double texel_m = 0.004;         // size of one texture pixel on the surface
   double emissive = 0.0;          // fluorescence: light added regardless of shading
   double feature_density = 1.0;   // posters, labels, flecks per area (relative)
   std::string mask_class;         // "cone", "tag", ... or "" for background
+  double baseboard_m = 0.08;      // wall: height of the baseboard (0: none)
+  double tile_m = 0.30;           // tiles: grout line pitch
+  double plank_m = 0.12;          // planks: plank width
+  double grout_m = 0.004;         // tiles: grout width; planks: seam width
   bool is_chessboard = false;     // texture == "chessboard": drawn analytically
   std::shared_ptr<const Texture> map;  // built by PrepareScene; null for plain/chessboard
 };
@@ -72,6 +76,20 @@ struct Shape {
   Eigen::Vector2d texture_offset = Eigen::Vector2d::Zero();  // per-shape, so textures don't repeat
 };
 
+// A flat patch lying on the floor (a rug): part of the floor, not an obstacle. It
+// replaces the floor's material inside its rectangle, its border material in a
+// band of border_m along the inside of its edge.
+struct FloorPatch {
+  int object = 0;  // index into Scene::objects
+  int material = 0;
+  int border_material = -1;  // -1: no border
+  double border_m = 0.0;
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  Eigen::Vector2d half_size = Eigen::Vector2d::Zero();
+  double yaw_rad = 0.0;
+  Eigen::Vector2d texture_offset = Eigen::Vector2d::Zero();
+};
+
 struct SceneObject {
   std::string label;  // wall, box, cone, chair, desk, ...
   std::string type;   // the scene-file type it came from
@@ -109,6 +127,7 @@ struct Scene {
   ScanPlan scan;
   std::vector<SceneObject> objects;
   std::vector<Shape> shapes;
+  std::vector<FloorPatch> floor_patches;  // rugs: drawn on the floor, never obstacles
   Eigen::Vector2d bounds_min = Eigen::Vector2d::Constant(-5.0);  // floor plan of the world
   Eigen::Vector2d bounds_max = Eigen::Vector2d::Constant(5.0);
   Json source;  // the scene JSON it was parsed from
@@ -121,18 +140,22 @@ Scene SceneFromJson(const Json& json, const std::string& file);
 Scene LoadScene(const std::string& path);
 
 // Built-in worlds: "lab" (the second paper's Figure 6), "arena" (the first
-// paper's cones and green tags), "range" (an empty room for calibration).
+// paper's cones and green tags), "range" (an empty room for calibration), and
+// rooms of other kinds for the mapper (docs/synthetic_world.md).
 std::vector<std::string> BuiltinWorldNames();
 std::string BuiltinWorldJson(const std::string& name);  // "" when unknown
 // A built-in name or a path to a scene JSON.
 Scene LoadWorld(const std::string& name_or_path);
 
 // The floor-plan truth of a scene: obstacles with footprints in the world frame
-// (walls included), elevated parts with their height range, and landmarks
-// (cones, tags). This is what a dataset's manifest holds as scene_truth.
+// (walls included), elevated parts with their height range, landmarks (cones,
+// tags) and floor patches (rugs, which are floor). This is what a dataset's
+// manifest holds as scene_truth.
 Json SceneTruthJson(const Scene& scene);
 
 // 2D polygon of a shape's footprint on the floor plan (counter-clockwise).
 std::vector<Eigen::Vector2d> ShapeFootprint(const Shape& shape);
+// The rectangle of a floor patch (counter-clockwise).
+std::vector<Eigen::Vector2d> FloorPatchPolygon(const FloorPatch& patch);
 
 }  // namespace rovio

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace rovio {
 namespace {
@@ -154,10 +155,13 @@ cv::Mat3f Wall(const Material& m, std::mt19937_64& rng) {
     cv::ellipse(image, c, cv::Size(2 + static_cast<int>(u(rng) * 6), 1 + static_cast<int>(u(rng) * 2)), 0, 0,
                 360, ToScalar(paint * (0.8f + 0.1f * u(rng))), cv::FILLED, cv::LINE_AA);
   }
-  // Baseboard with a lighter lip.
-  cv::rectangle(image, cv::Point(0, row_of(0.08f)), cv::Point(cols - 1, rows - 1), ToScalar(base), cv::FILLED);
-  cv::rectangle(image, cv::Point(0, row_of(0.08f)), cv::Point(cols - 1, row_of(0.075f)),
-                ToScalar(base * 1.6f), cv::FILLED);
+  // Baseboard with a lighter lip (none when baseboard_m is 0: the paint meets the floor).
+  if (m.baseboard_m > 0.0) {
+    const int top = row_of(static_cast<float>(m.baseboard_m));
+    const int lip = std::max(top, row_of(static_cast<float>(m.baseboard_m - std::min(0.005, m.baseboard_m / 4.0))));
+    cv::rectangle(image, cv::Point(0, top), cv::Point(cols - 1, rows - 1), ToScalar(base), cv::FILLED);
+    cv::rectangle(image, cv::Point(0, top), cv::Point(cols - 1, lip), ToScalar(base * 1.6f), cv::FILLED);
+  }
   const cv::Mat1f fine = GaussianNoise(rng, rows, cols, 0.015f);
   for (int y = 0; y < rows; ++y) {
     for (int x = 0; x < cols; ++x) image(y, x) *= 1.0f + 0.06f * (blotch(y, x) - 0.5f) + fine(y, x);
@@ -258,6 +262,115 @@ cv::Mat3f Metal(const Material& m, std::mt19937_64& rng) {
   return image;
 }
 
+// Fraction of the texel [x - texel/2, x + texel/2] covered by joints of width
+// `joint` centred on the multiples of `pitch` (a box filter, so thin joints
+// keep their average darkness instead of aliasing).
+float JointCoverage(double x, double texel, double pitch, double joint) {
+  if (joint <= 0.0) return 0.0f;
+  const double nearest = std::round(x / pitch) * pitch;
+  const double lo = std::max(x - texel / 2, nearest - joint / 2), hi = std::min(x + texel / 2, nearest + joint / 2);
+  return static_cast<float>(std::clamp((hi - lo) / texel, 0.0, 1.0));
+}
+
+// Texel size that puts a whole number of `pitch` repeats in `texels` texels,
+// nearest to the requested one: the joints then repeat seamlessly with the map.
+double WholeRepeatTexel(double texel_m, double pitch, int texels) {
+  const double repeats = std::max(1.0, std::round(texels * texel_m / pitch));
+  return repeats * pitch / texels;
+}
+
+cv::Mat3f Tiles(const Material& m, std::mt19937_64& rng, double texel) {
+  const int size = 1024;
+  const int per_side = static_cast<int>(std::lround(size * texel / m.tile_m));
+  const cv::Vec3f tile = m.colors[0];
+  const cv::Vec3f grout = m.colors.size() > 1 ? m.colors[1] : tile * 0.45f;
+  // Each tile a little lighter or darker, and a little off in hue: fired tiles differ.
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  std::vector<cv::Vec3f> tint(static_cast<size_t>(per_side) * per_side);
+  for (cv::Vec3f& t : tint) {
+    const float shade = 1.0f + 0.04f * normal(rng);
+    for (int c = 0; c < 3; ++c) t[c] = shade * (1.0f + 0.012f * normal(rng));
+  }
+  const cv::Mat1f mottle = TileableNoise(rng, size, 64);
+  const cv::Mat1f speckle = GaussianNoise(rng, size, size, 0.015f);
+  cv::Mat3f image(size, size);
+  for (int y = 0; y < size; ++y) {
+    const double ty = (y + 0.5) * texel;
+    const int j = static_cast<int>(ty / m.tile_m) % per_side;
+    const float gy = JointCoverage(ty, texel, m.tile_m, m.grout_m);
+    for (int x = 0; x < size; ++x) {
+      const double tx = (x + 0.5) * texel;
+      const int i = static_cast<int>(tx / m.tile_m) % per_side;
+      const float gx = JointCoverage(tx, texel, m.tile_m, m.grout_m);
+      const float joint = 1.0f - (1.0f - gx) * (1.0f - gy);
+      const float grain = 1.0f + 0.04f * (mottle(y, x) - 0.5f) + speckle(y, x);
+      const cv::Vec3f face = tile.mul(tint[static_cast<size_t>(j) * per_side + i]);
+      image(y, x) = (face * (1.0f - joint) + grout * joint) * grain;
+    }
+  }
+  return image;
+}
+
+// Planks along the map's x (s) axis, `plank_m` wide, in rows with staggered
+// ends: grain between two colours, each plank its own tone, dark seams.
+cv::Mat3f Planks(const Material& m, std::mt19937_64& rng, double texel) {
+  const int cols = 2048, rows = 1024;
+  const int per_column = static_cast<int>(std::lround(rows * texel / m.plank_m));
+  const double length = cols * texel;
+  const cv::Vec3f a = m.colors[0], b = m.colors.size() > 1 ? m.colors[1] : m.colors[0] * 0.7f;
+  const cv::Vec3f seam = m.colors.size() > 2 ? m.colors[2] : cv::Vec3f(std::min(a[0], b[0]), std::min(a[1], b[1]),
+                                                                        std::min(a[2], b[2])) * 0.3f;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  // Ends of the planks of each row: 3-4 m of floor in planks of random length, every row shifted.
+  struct Row {
+    std::vector<double> ends;  // increasing, the first at `offset`, all below offset + length
+    std::vector<float> tone, phase;
+  };
+  std::vector<Row> plank_rows(per_column);
+  const int pieces = std::max(2, static_cast<int>(std::lround(length / 1.1)));
+  for (Row& row : plank_rows) {
+    std::vector<double> weights(pieces);
+    double total = 0.0;
+    for (double& w : weights) total += (w = 0.6 + 0.8 * u(rng));
+    double at = u(rng) * length;
+    for (int k = 0; k < pieces; ++k) {
+      row.ends.push_back(at);
+      row.tone.push_back(static_cast<float>(u(rng)));
+      row.phase.push_back(static_cast<float>(6.2832 * u(rng)));
+      at += weights[k] / total * length;
+    }
+  }
+  cv::Mat1f grain = GaussianNoise(rng, rows, cols, 0.25f);
+  WrapBlur(grain, cv::Size(121, 1), 40.0, 0.5);  // streaks along the plank
+  const cv::Mat1f speckle = GaussianNoise(rng, rows, cols, 0.02f);
+  cv::Mat3f image(rows, cols);
+  for (int y = 0; y < rows; ++y) {
+    const double ty = (y + 0.5) * texel;
+    const int j = static_cast<int>(ty / m.plank_m) % per_column;
+    const Row& row = plank_rows[j];
+    const float side = JointCoverage(ty, texel, m.plank_m, m.grout_m);
+    const float across = static_cast<float>(ty / m.plank_m - std::floor(ty / m.plank_m));  // 0..1 over the width
+    for (int x = 0; x < cols; ++x) {
+      const double tx = (x + 0.5) * texel;
+      // The plank this texel is on: the last end at or before it, cyclically.
+      const double rel = tx - row.ends[0] - std::floor((tx - row.ends[0]) / length) * length;
+      int k = 0;
+      while (k + 1 < pieces && row.ends[k + 1] - row.ends[0] <= rel) ++k;
+      float end = 0.0f;
+      for (int e : {k, (k + 1) % pieces}) {
+        const double d = std::remainder(tx - row.ends[e], length);
+        end = std::max(end, JointCoverage(d, texel, 1e9, m.grout_m));
+      }
+      const float stripes = 0.5f + 0.5f * std::sin(row.phase[k] + 9.0f * across + 14.0f * grain(y, x));
+      const float w = std::clamp(0.25f + 0.5f * row.tone[k] + 0.35f * (stripes - 0.5f), 0.0f, 1.0f);
+      const float joint = 1.0f - (1.0f - side) * (1.0f - end);
+      image(y, x) = (a * w + b * (1.0f - w)) * (1.0f + speckle(y, x)) * (1.0f - joint) + seam * joint;
+    }
+  }
+  return image;
+}
+
 }  // namespace
 
 Texture::Texture(const cv::Mat3f& base, double texel_m)
@@ -273,7 +386,14 @@ Texture::Texture(const cv::Mat3f& base, double texel_m)
 std::shared_ptr<const Texture> Texture::Generate(const Material& material, uint64_t seed) {
   std::mt19937_64 rng(seed);
   cv::Mat3f base;
-  if (material.texture == "carpet") base = Carpet(material, rng);
+  double texel = material.texel_m;
+  if (material.texture == "tiles") {
+    texel = WholeRepeatTexel(material.texel_m, material.tile_m, 1024);
+    base = Tiles(material, rng, texel);
+  } else if (material.texture == "planks") {
+    texel = WholeRepeatTexel(material.texel_m, material.plank_m, 1024);
+    base = Planks(material, rng, texel);
+  } else if (material.texture == "carpet") base = Carpet(material, rng);
   else if (material.texture == "wall") base = Wall(material, rng);
   else if (material.texture == "cardboard") base = Cardboard(material, rng);
   else if (material.texture == "ribbed") base = Ribbed(material, rng);
@@ -285,7 +405,7 @@ std::shared_ptr<const Texture> Texture::Generate(const Material& material, uint6
   cv::flip(base, base, 0);
   cv::max(base, 0.0, base);
   cv::min(base, 1.0, base);
-  return std::shared_ptr<const Texture>(new Texture(base, material.texel_m));
+  return std::shared_ptr<const Texture>(new Texture(base, texel));
 }
 
 cv::Vec3f Texture::Sample(float s_m, float t_m, float footprint_m) const {

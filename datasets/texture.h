@@ -1,7 +1,8 @@
 #pragma once
 
 // Procedural surface textures of the synthetic world (carpet, painted walls with
-// posters, cardboard with print, ribbed plastic, wood, fabric, metal), drawn
+// posters, cardboard with print, ribbed plastic, wood, fabric, metal, tiles with
+// grout, hardwood planks), drawn
 // with OpenCV from a seed and sampled with mip levels so that distant carpet
 // does not sparkle. Texels are linear RGB floats; textures repeat.
 

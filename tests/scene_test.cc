@@ -104,7 +104,9 @@ bool Contains(const std::string& text, const std::string& part) {
 
 TEST(BuiltinWorlds, EachParses) {
   const std::vector<std::string> names = BuiltinWorldNames();
-  EXPECT_EQ(names, (std::vector<std::string>{"lab", "arena", "range"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"lab", "arena", "range", "baseboard-dark", "baseboard-light",
+                                              "bare-walls", "hardwood", "tiles", "rug", "dim", "bright", "legs",
+                                              "clutter"}));
   for (const std::string& name : names) {
     SCOPED_TRACE(name);
     const Scene scene = LoadWorld(name);
@@ -114,6 +116,7 @@ TEST(BuiltinWorlds, EachParses) {
     EXPECT_GE(scene.FindMaterial("chessboard"), 0);  // the built-in library is merged in
     const Json truth = SceneTruthJson(scene);
     EXPECT_EQ(truth["obstacles"].size(), scene.shapes.size());
+    EXPECT_EQ(truth["floor_patches"].size(), scene.floor_patches.size());
     for (const Shape& s : scene.shapes) {
       ASSERT_GE(s.object, 0);
       ASSERT_LT(s.object, static_cast<int>(scene.objects.size()));
@@ -184,6 +187,197 @@ TEST(BuiltinWorlds, WhatTheyHold) {
   int raised = 0;
   for (const Json& o : truth["obstacles"]) raised += o["touches_floor"].get<bool>() ? 0 : 1;
   EXPECT_EQ(raised, 3);  // desk top, chair seat, chair back
+}
+
+// Distance from p to a convex counter-clockwise polygon, negative inside.
+double SignedDistanceToPolygon(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& polygon) {
+  double nearest = 1e9;
+  bool inside = true;
+  for (size_t i = 0; i < polygon.size(); ++i) {
+    const Eigen::Vector2d a = polygon[i], b = polygon[(i + 1) % polygon.size()];
+    const Eigen::Vector2d ab = b - a;
+    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    nearest = std::min(nearest, (a + t * ab - p).norm());
+    inside = inside && ab.x() * (p - a).y() - ab.y() * (p - a).x() >= 0.0;
+  }
+  return inside ? -nearest : nearest;
+}
+
+// Clearance of a floor point from everything the robot would run into: shapes
+// whose bottom is below 0.2 m (docs/synthetic_world.md, the scan set).
+double Clearance(const Scene& scene, const Eigen::Vector2d& p) {
+  double best = 1e9;
+  for (const Shape& s : scene.shapes) {
+    if (s.kind != ShapeKind::kPanel && s.z0 < 0.2) best = std::min(best, SignedDistanceToPolygon(p, ShapeFootprint(s)));
+  }
+  return best;
+}
+
+// The commanded (noise-free) stations of the scan: each station's scan turns
+// `steps` times `step_deg`, the closing turn included, then the move turns and drives.
+struct Station {
+  Eigen::Vector2d position;
+  double heading_deg;
+};
+
+std::vector<Station> CommandedStations(const Scene& scene) {
+  std::vector<Station> stations = {{Eigen::Vector2d::Zero(), 0.0}};
+  for (const Eigen::Vector2d& move : scene.scan.moves) {
+    const Station& last = stations.back();
+    const double heading = last.heading_deg + scene.scan.steps * scene.scan.step_deg + move.y();
+    const double a = heading * 3.14159265358979323846 / 180.0;
+    stations.push_back({last.position + move.x() * Eigen::Vector2d(std::cos(a), std::sin(a)), heading});
+  }
+  return stations;
+}
+
+bool IsNewRoom(const std::string& name) { return name != "lab" && name != "arena" && name != "range"; }
+
+TEST(BuiltinWorlds, ScanMovesKeepClearOfObstacles) {
+  for (const std::string& name : BuiltinWorldNames()) {
+    SCOPED_TRACE(name);
+    const Scene scene = LoadWorld(name);
+    const std::vector<Station> stations = CommandedStations(scene);
+    if (IsNewRoom(name)) {
+      EXPECT_GE(stations.size(), 3u) << "two or three stations";
+      EXPECT_LE(stations.size(), 3u);
+    }
+    EXPECT_GE(Clearance(scene, stations[0].position), 0.15);
+    for (size_t k = 1; k < stations.size(); ++k) {
+      // The whole straight drive, not only where it ends.
+      for (int i = 0; i <= 50; ++i) {
+        const Eigen::Vector2d p = stations[k - 1].position + (stations[k].position - stations[k - 1].position) * (i / 50.0);
+        ASSERT_GE(Clearance(scene, p), 0.15) << "move " << k - 1 << " at " << p.transpose();
+      }
+    }
+  }
+}
+
+TEST(BuiltinWorlds, NewRoomMovesSurviveLostTurnsAndDistanceNoise) {
+  // A lost turn leaves the robot short by step_deg when it starts the move;
+  // rovio synth redraws only the move's own noise, so the new rooms leave room
+  // for up to two lost turns and a 15 % longer or shorter drive.
+  for (const std::string& name : BuiltinWorldNames()) {
+    if (!IsNewRoom(name)) continue;
+    SCOPED_TRACE(name);
+    const Scene scene = LoadWorld(name);
+    const std::vector<Station> stations = CommandedStations(scene);
+    for (size_t k = 1; k < stations.size(); ++k) {
+      for (int lost = 0; lost <= 2; ++lost) {
+        for (double factor : {0.85, 1.0, 1.15}) {
+          const double a = (stations[k].heading_deg - lost * scene.scan.step_deg) * 3.14159265358979323846 / 180.0;
+          const Eigen::Vector2d end =
+              stations[k - 1].position + factor * scene.scan.moves[k - 1].x() * Eigen::Vector2d(std::cos(a), std::sin(a));
+          EXPECT_GE(Clearance(scene, end), 0.15) << "move " << k - 1 << ", " << lost << " lost turns, x" << factor;
+        }
+      }
+    }
+  }
+}
+
+TEST(BuiltinWorlds, NewRoomObjectsAreWithinReachOfTheStations) {
+  // Every object standing on the floor is 0.3..2 m from the nearest station:
+  // near enough to be ranged, not so near that it fills the view.
+  for (const std::string& name : BuiltinWorldNames()) {
+    if (!IsNewRoom(name)) continue;
+    SCOPED_TRACE(name);
+    const Scene scene = LoadWorld(name);
+    const std::vector<Station> stations = CommandedStations(scene);
+    std::vector<double> nearest(scene.objects.size(), 1e9);
+    for (const Shape& s : scene.shapes) {
+      if (s.z0 >= 0.2) continue;
+      for (const Station& station : stations) {
+        nearest[s.object] = std::min(nearest[s.object], SignedDistanceToPolygon(station.position, ShapeFootprint(s)));
+      }
+    }
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+      if (scene.objects[i].type == "room" || nearest[i] >= 1e9) continue;  // walls, rugs
+      EXPECT_GE(nearest[i], 0.3) << "object " << i << " (" << scene.objects[i].label << ")";
+      EXPECT_LE(nearest[i], 2.0) << "object " << i << " (" << scene.objects[i].label << ")";
+    }
+  }
+}
+
+double Luminance(const cv::Vec3f& linear) { return 0.2126 * linear[0] + 0.7152 * linear[1] + 0.0722 * linear[2]; }
+
+double MeanLuminance(const Material& m) {
+  double sum = 0.0;
+  for (const cv::Vec3f& c : m.colors) sum += Luminance(c);
+  return sum / static_cast<double>(m.colors.size());
+}
+
+const Material& RoomWallMaterial(const Scene& scene) {
+  for (const Shape& s : scene.shapes) {
+    if (scene.objects[s.object].type == "room") return scene.materials[s.material];
+  }
+  throw std::runtime_error("no room");
+}
+
+TEST(BuiltinWorlds, EachNewRoomIsTheKindItsNameSays) {
+  // Linear luminance: sRGB 0.2 is 0.033, sRGB 0.6 is 0.32.
+  const Scene dark = LoadWorld("baseboard-dark");
+  EXPECT_GT(RoomWallMaterial(dark).baseboard_m, 0.0);
+  EXPECT_LT(Luminance(RoomWallMaterial(dark).colors[1]), 0.02);
+  EXPECT_LT(MeanLuminance(dark.materials[dark.floor_material]), 0.033);
+
+  const Scene light = LoadWorld("baseboard-light");
+  EXPECT_GT(RoomWallMaterial(light).baseboard_m, 0.0);
+  EXPECT_LT(Luminance(RoomWallMaterial(light).colors[1]), 0.02);
+  EXPECT_GT(MeanLuminance(light.materials[light.floor_material]), 0.32);
+
+  const Scene bare = LoadWorld("bare-walls");
+  EXPECT_EQ(RoomWallMaterial(bare).texture, "wall");
+  EXPECT_EQ(RoomWallMaterial(bare).baseboard_m, 0.0);
+
+  const Scene hardwood = LoadWorld("hardwood");
+  EXPECT_EQ(hardwood.materials[hardwood.floor_material].texture, "planks");
+  const Scene tiles = LoadWorld("tiles");
+  EXPECT_EQ(tiles.materials[tiles.floor_material].texture, "tiles");
+  EXPECT_GT(tiles.materials[tiles.floor_material].grout_m, 0.0);
+
+  const Scene rug = LoadWorld("rug");
+  ASSERT_EQ(rug.floor_patches.size(), 1u);
+  EXPECT_GE(rug.floor_patches[0].border_material, 0);
+  EXPECT_GT(rug.floor_patches[0].border_m, 0.0);
+  EXPECT_EQ(rug.materials[rug.floor_material].texture, "carpet");  // a rug lying on carpet
+
+  const SceneLighting dim = LoadWorld("dim").lighting;
+  EXPECT_LE(dim.ambient + dim.diffuse, 0.3);  // the default light is 1.0
+  const SceneLighting bright = LoadWorld("bright").lighting;
+  EXPECT_GE(bright.ambient + bright.diffuse, 1.5);
+  EXPECT_GE(bright.diffuse, 3.0 * bright.ambient);
+  EXPECT_GE(bright.direction.head<2>().norm(), std::abs(bright.direction.z()));  // a low sun: at most 45 deg high
+
+  // legs: at least five chairs, stools and desks standing on legs no thicker than 3 cm.
+  const Scene legs = LoadWorld("legs");
+  int thin = 0;
+  for (size_t i = 0; i < legs.objects.size(); ++i) {
+    if (legs.objects[i].type != "chair" && legs.objects[i].type != "desk") continue;
+    bool all_thin = true;
+    for (const Shape& s : ShapesOf(legs, static_cast<int>(i))) {
+      if (s.z0 > 0.0) continue;
+      const double width = s.kind == ShapeKind::kConic ? 2.0 * s.radius_bottom : 2.0 * s.half_size.maxCoeff();
+      all_thin = all_thin && width <= 0.03;
+    }
+    thin += all_thin;
+  }
+  EXPECT_GE(thin, 5);
+
+  // clutter: at least eight small things (under 0.45 m across) within 0.1 m of a wall.
+  const Scene clutter = LoadWorld("clutter");
+  const Eigen::Vector2d lo(-1.2, -1.5), hi(2.9, 1.7);  // its room's inner bounds
+  int near_walls = 0;
+  for (size_t i = 0; i < clutter.objects.size(); ++i) {
+    if (clutter.objects[i].type == "room") continue;
+    double gap = 1e9, extent = 0.0;
+    for (const Shape& s : ShapesOf(clutter, static_cast<int>(i))) {
+      const Extent e = FootprintExtent(s);
+      gap = std::min({gap, e.x0 - lo.x(), hi.x() - e.x1, e.y0 - lo.y(), hi.y() - e.y1});
+      extent = std::max({extent, e.x1 - e.x0, e.y1 - e.y0});
+    }
+    near_walls += gap <= 0.1 && extent < 0.45;
+  }
+  EXPECT_GE(near_walls, 8);
 }
 
 // --- Geometry of the object types -------------------------------------------------------------
@@ -515,6 +709,61 @@ TEST(SceneGeometry, PanelAxesAreOrthonormalised) {
   EXPECT_FALSE(truth["touches_floor"].get<bool>());
 }
 
+TEST(SceneGeometry, RugIsAFloorPatchNotAnObstacle) {
+  // A rug 0.8 x 0.4 m at (1, 0.5) turned 90 deg: its 0.8 m side along world y,
+  // corners (+x,+y), (-x,+y), (-x,-y), (+x,-y) of its frame at (0.8, 0.9),
+  // (0.8, 0.1), (1.2, 0.1), (1.2, 0.9).
+  const Json rug = {{"type", "rug"},
+                    {"center", {1.0, 0.5}},
+                    {"size_m", {0.8, 0.4}},
+                    {"yaw_deg", 90},
+                    {"border_material", "rug_border"},
+                    {"border_m", 0.05}};
+  const Scene scene = SceneFromJson(SceneJson({kRoom, rug}), "rug.json");
+  EXPECT_EQ(scene.shapes.size(), 4u);  // the walls only
+  ASSERT_EQ(scene.objects.size(), 5u);
+  EXPECT_EQ(scene.objects[4].type, "rug");
+  EXPECT_EQ(scene.objects[4].label, "rug");
+  ASSERT_EQ(scene.floor_patches.size(), 1u);
+  const FloorPatch& patch = scene.floor_patches[0];
+  EXPECT_EQ(patch.object, 4);
+  EXPECT_EQ(scene.materials[patch.material].name, "rug_red");  // the default
+  EXPECT_EQ(scene.materials[patch.border_material].name, "rug_border");
+  EXPECT_NEAR(patch.border_m, 0.05, kTol);
+  // The bounds are the walls' alone.
+  EXPECT_NEAR(scene.bounds_max.x(), 4.12, kTol);
+
+  const Json truth = SceneTruthJson(scene);
+  EXPECT_EQ(truth["obstacles"].size(), 4u);
+  for (const Json& o : truth["obstacles"]) EXPECT_EQ(o["label"], "wall");
+  ASSERT_EQ(truth["floor_patches"].size(), 1u);
+  const Json& p = truth["floor_patches"][0];
+  EXPECT_EQ(p["label"], "rug");
+  EXPECT_EQ(p["object"], 4);
+  EXPECT_EQ(p["material"], "rug_red");
+  EXPECT_NEAR(p["border_m"].get<double>(), 0.05, kTol);
+  const std::vector<Eigen::Vector2d> expected = {{0.8, 0.9}, {0.8, 0.1}, {1.2, 0.1}, {1.2, 0.9}};
+  ASSERT_EQ(p["polygon"].size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(p["polygon"][i][0].get<double>(), expected[i].x(), kTol) << "corner " << i;
+    EXPECT_NEAR(p["polygon"][i][1].get<double>(), expected[i].y(), kTol) << "corner " << i;
+  }
+}
+
+TEST(SceneGeometry, RugWithoutBorder) {
+  const Json rug = {{"type", "rug"}, {"label", "mat"}, {"center", {0, 0}}, {"size_m", {1.0, 0.6}}, {"material", "carpet_blue"}};
+  const Scene scene = SceneFromJson(SceneJson(Json::array({rug})), "rug.json");
+  ASSERT_EQ(scene.floor_patches.size(), 1u);
+  EXPECT_EQ(scene.floor_patches[0].border_material, -1);
+  EXPECT_TRUE(scene.shapes.empty());
+  const Json truth = SceneTruthJson(scene);
+  EXPECT_TRUE(truth["obstacles"].empty());
+  EXPECT_EQ(truth["floor_patches"][0]["label"], "mat");
+  EXPECT_NEAR(truth["floor_patches"][0]["border_m"].get<double>(), 0.0, kTol);
+  // A scene without rugs still lists none.
+  EXPECT_TRUE(SceneTruthJson(SceneFromJson(SceneJson(Json::array({kRoom})), "r.json"))["floor_patches"].empty());
+}
+
 // --- Materials, lighting, scan ----------------------------------------------------------------
 
 TEST(SceneMaterials, ColoursAreSrgbAndOverrideTheLibrary) {
@@ -544,6 +793,31 @@ TEST(SceneMaterials, BuiltinLibrary) {
   EXPECT_EQ(scene.materials[scene.FindMaterial("cone_orange")].mask_class, "cone");
   EXPECT_EQ(scene.materials[scene.FindMaterial("tag_green")].mask_class, "tag");
   EXPECT_TRUE(scene.materials[scene.FindMaterial("chessboard")].is_chessboard);
+}
+
+TEST(SceneMaterials, TextureSizesAndTheirDefaults) {
+  const Json materials = {
+      {"kitchen", {{"texture", "tiles"}, {"colors", {{0.8, 0.8, 0.8}}}}},
+      {"big_tiles", {{"texture", "tiles"}, {"tile_m", 0.6}, {"grout_m", 0.01}, {"colors", {{0.8, 0.8, 0.8}}}}},
+      {"oak", {{"texture", "planks"}, {"colors", {{0.6, 0.4, 0.2}}}}},
+      {"pine", {{"texture", "planks"}, {"plank_m", 0.2}, {"grout_m", 0}, {"colors", {{0.7, 0.5, 0.3}}}}},
+      {"bare", {{"texture", "wall"}, {"baseboard_m", 0}, {"colors", {{0.8, 0.8, 0.8}}}}},
+      {"tall", {{"texture", "wall"}, {"baseboard_m", 0.2}, {"colors", {{0.8, 0.8, 0.8}}}}}};
+  const Scene scene = SceneFromJson(SceneJson(Json::array(), materials), "m.json");
+  const auto material = [&](const char* name) { return scene.materials[scene.FindMaterial(name)]; };
+  EXPECT_NEAR(material("kitchen").tile_m, 0.30, kTol);
+  EXPECT_NEAR(material("kitchen").grout_m, 0.004, kTol);
+  EXPECT_NEAR(material("big_tiles").tile_m, 0.6, kTol);
+  EXPECT_NEAR(material("big_tiles").grout_m, 0.01, kTol);
+  EXPECT_NEAR(material("oak").plank_m, 0.12, kTol);
+  EXPECT_NEAR(material("oak").grout_m, 0.0015, kTol);  // planks: thinner seams by default
+  EXPECT_NEAR(material("pine").plank_m, 0.2, kTol);
+  EXPECT_NEAR(material("pine").grout_m, 0.0, kTol);
+  EXPECT_NEAR(material("bare").baseboard_m, 0.0, kTol);
+  EXPECT_NEAR(material("tall").baseboard_m, 0.2, kTol);
+  EXPECT_NEAR(material("wall_paint").baseboard_m, 0.08, kTol);  // the library's walls keep 8 cm
+  EXPECT_EQ(material("hardwood").texture, "planks");
+  EXPECT_EQ(material("floor_tiles").texture, "tiles");
 }
 
 TEST(SceneScan, DefaultsAndSteps) {
@@ -630,7 +904,7 @@ TEST(SceneErrors, WrongFormat) {
 TEST(SceneErrors, UnknownObjectType) {
   const std::string error = ErrorOf(SceneJson({kRoom, {{"type", "pyramid"}, {"center", {1, 0}}}}));
   EXPECT_TRUE(Contains(error, "test.scene.json: objects[1].type: unknown value \"pyramid\"")) << error;
-  EXPECT_TRUE(Contains(error, "box|chair|cone|cylinder|desk|panel|room|wall")) << error;
+  EXPECT_TRUE(Contains(error, "box|chair|cone|cylinder|desk|panel|room|rug|wall")) << error;
 }
 
 TEST(SceneErrors, UnknownKeyInAnObject) {
@@ -712,6 +986,55 @@ TEST(SceneErrors, OtherRangesAndShapes) {
   json = SceneJson(Json::array());
   json["scan"] = {{"moves", {{{"yaw_deg", 10}}}}};
   EXPECT_EQ(ErrorOf(json), "test.scene.json: scan.moves[0].forward_m: missing required field");
+}
+
+TEST(SceneErrors, TextureSizeFields) {
+  const auto error_of_material = [](const Json& material) {
+    return ErrorOf(SceneJson(Json::array(), {{"m", material}}));
+  };
+  EXPECT_EQ(error_of_material({{"texture", "carpet"}, {"tile_m", 0.3}, {"colors", {{0, 0, 0}}}}),
+            "test.scene.json: materials.m.tile_m: only read by texture \"tiles\" (this material's is \"carpet\")");
+  EXPECT_EQ(error_of_material({{"texture", "tiles"}, {"baseboard_m", 0.1}, {"colors", {{0, 0, 0}}}}),
+            "test.scene.json: materials.m.baseboard_m: only read by texture \"wall\" (this material's is \"tiles\")");
+  EXPECT_EQ(error_of_material({{"texture", "wall"}, {"grout_m", 0.01}, {"colors", {{0, 0, 0}}}}),
+            "test.scene.json: materials.m.grout_m: only read by texture \"planks\" or \"tiles\" (this material's is \"wall\")");
+  EXPECT_EQ(error_of_material({{"plank_m", 0.1}, {"colors", {{0, 0, 0}}}}),
+            "test.scene.json: materials.m.plank_m: only read by texture \"planks\" (this material's is \"plain\")");
+  EXPECT_TRUE(Contains(error_of_material({{"texture", "wall"}, {"baseboard_m", -0.1}, {"colors", {{0, 0, 0}}}}),
+                       "test.scene.json: materials.m.baseboard_m: value -0.1 is outside [0, 1]"));
+  EXPECT_TRUE(Contains(error_of_material({{"texture", "tiles"}, {"tile_m", 0.01}, {"colors", {{0, 0, 0}}}}),
+                       "test.scene.json: materials.m.tile_m: value 0.01 is outside [0.02, 2]"));
+  // 0.1 m tiles with 3 cm grout: a joint wider than a quarter of the tile.
+  EXPECT_EQ(error_of_material({{"texture", "tiles"}, {"tile_m", 0.1}, {"grout_m", 0.03}, {"colors", {{0, 0, 0}}}}),
+            "test.scene.json: materials.m.grout_m: joint of 0.03 m is wider than a quarter of the tile (tile_m 0.1 m)");
+  EXPECT_EQ(error_of_material({{"texture", "planks"}, {"plank_m", 0.04}, {"grout_m", 0.02}, {"colors", {{0, 0, 0}}}}),
+            "test.scene.json: materials.m.grout_m: joint of 0.02 m is wider than a quarter of the plank (plank_m 0.04 m)");
+  EXPECT_TRUE(Contains(error_of_material({{"texture", "planks"}, {"seam_m", 0.002}, {"colors", {{0, 0, 0}}}}),
+                       "materials.m.seam_m: unknown field"));
+}
+
+TEST(SceneErrors, RugFields) {
+  const Json rug = {{"type", "rug"}, {"center", {1, 0}}, {"size_m", {1.0, 0.6}}};
+  Json bad = rug;
+  bad["border_m"] = 0.1;
+  EXPECT_EQ(ErrorOf(SceneJson({kRoom, bad})), "test.scene.json: objects[1].border_m: a border needs a border_material");
+  bad = rug;
+  bad["border_material"] = "rug_border";
+  bad["border_m"] = 0.3;  // half the 0.6 m side
+  EXPECT_EQ(ErrorOf(SceneJson({kRoom, bad})),
+            "test.scene.json: objects[1].border_m: border of 0.3 m leaves no middle on a rug 1 x 0.6 m");
+  bad = rug;
+  bad["border_material"] = "lava";
+  EXPECT_EQ(ErrorOf(SceneJson({kRoom, bad})), "test.scene.json: objects[1].border_material: unknown material \"lava\"");
+  bad = rug;
+  bad["height_m"] = 0.01;  // a rug is flat
+  EXPECT_EQ(ErrorOf(SceneJson({kRoom, bad})), "test.scene.json: objects[1].height_m: unknown field");
+  bad = rug;
+  bad["size_m"] = {1.0, 0.6, 0.01};
+  EXPECT_EQ(ErrorOf(SceneJson({kRoom, bad})), "test.scene.json: objects[1].size_m: expected 2 numbers, found 3");
+  bad = rug;
+  bad.erase("center");
+  EXPECT_EQ(ErrorOf(SceneJson({kRoom, bad})), "test.scene.json: objects[1].center: missing required field");
 }
 
 }  // namespace

@@ -200,5 +200,74 @@ TEST(SynthDeterminismTest, SameSeedSameBytesOtherSeedOtherImagesWhateverOtherSet
   fs::remove_all(base);
 }
 
+// A scene file with a room, a rug or a flat box (a 2 cm mat) in the middle,
+// and a one-step scan that drives 1 m onto it without noise.
+std::string WriteMatScene(const fs::path& dir, bool as_rug) {
+  Json mat = {{"center", {1.0, 0.0}}, {"material", "rug_red"}};
+  if (as_rug) {
+    mat["type"] = "rug";
+    mat["size_m"] = {1.2, 1.0};
+    mat["border_material"] = "rug_border";
+  } else {
+    mat["type"] = "box";
+    mat["size_m"] = {1.2, 1.0, 0.02};
+  }
+  const Json scene = {
+      {"format", "rovio-scene"},
+      {"version", 1},
+      {"name", as_rug ? "rug" : "mat"},
+      {"floor", {{"material", "carpet"}}},
+      {"scan",
+       {{"step_deg", 180},
+        {"steps", 1},
+        {"yaw_noise_deg", 0},
+        {"missed_turn_probability", 0},
+        {"move_noise_fraction", 0},
+        {"move_yaw_noise_deg", 0},
+        {"moves", {{{"yaw_deg", 180}, {"forward_m", 1.0}}}}}},
+      {"objects", {{{"type", "room"}, {"x_m", {-1.0, 3.0}}, {"y_m", {-1.5, 1.5}}}, mat}}};
+  const fs::path path = dir / (as_rug ? "rug.scene.json" : "mat.scene.json");
+  WriteJsonAtomic(path.string(), scene);
+  return path.string();
+}
+
+TEST(SynthRugTest, TheRobotDrivesOntoARugButNotOntoAMat) {
+  const fs::path base = fs::temp_directory_path() / ("rovio_synth_rug_" + std::to_string(getpid()));
+  fs::remove_all(base);
+  fs::create_directories(base);
+  SynthOptions options;
+  options.sets = {"scan"};
+  options.quiet = true;
+  options.clean = true;
+  // The closing turn (180 deg) and the move's (180 deg) bring the robot back to
+  // heading 0; it then drives 1 m to (1, 0), the middle of the rug.
+  options.world = WriteMatScene(base, true);
+  Synthesize((base / "rug").string(), options);
+  const Dataset dataset = LoadDataset((base / "rug").string());
+  ASSERT_EQ(dataset.FramesOfSet("scan").size(), 4u);  // 2 stations x 1 step x 2 heads
+  EXPECT_EQ(dataset.scene_truth["obstacles"].size(), 4u) << "the walls only";
+  EXPECT_EQ(dataset.scene_truth["floor_patches"].size(), 1u);
+  for (const Frame* frame : dataset.FramesOfSet("scan")) {
+    if (*frame->station != 1) continue;
+    EXPECT_NEAR(frame->pose_truth->x_m, 1.0, 1e-6) << frame->id;
+    EXPECT_NEAR(frame->pose_truth->y_m, 0.0, 1e-6) << frame->id;
+    // Standing on the rug, the robot sees floor up to the wall at x = 3.
+    const ColumnTruth truth = LoadColumnTruth(dataset.PathOf(*frame->truth_columns));
+    const size_t centre = truth.label.size() / 2;
+    EXPECT_EQ(truth.label[centre], "wall") << frame->id;
+    EXPECT_GT(truth.range_m[centre], 1.9) << frame->id;
+  }
+  // The same rectangle as a 2 cm box is an obstacle: the move into it is refused.
+  options.world = WriteMatScene(base, false);
+  try {
+    Synthesize((base / "mat").string(), options);
+    ADD_FAILURE() << "a move onto a box must fail";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "scan.moves[0]");
+  }
+  EXPECT_FALSE(fs::exists(base / "mat"));
+  fs::remove_all(base);
+}
+
 }  // namespace
 }  // namespace rovio
