@@ -104,6 +104,7 @@ void CheckComparable(const std::vector<MetricsFile>& files, bool force) {
 bool IsHeadline(const std::string& path) {
   static const std::vector<std::string> heads = {
       "map.accuracy_m", "map.completeness_m", "map.chamfer_m", "map.table_i_mean_error_m", "map.f1",
+      "map.false_free_fraction", "map.obstacles_mapped_fraction",
       "colors.pixel_accuracy", "colors.mean_image_iou", "colors.mean_iou"};
   for (const std::string& h : heads) {
     if (path.rfind(h, 0) == 0) return true;

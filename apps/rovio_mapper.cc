@@ -56,7 +56,8 @@ int RunPlan(const std::string& map_yaml, const std::string& from, const std::str
   return 0;
 }
 
-// "accuracy 0.012 m, completeness 0.034 m, F1 0.81 / 0.93 / 0.98 at 0.05 / 0.10 / 0.20 m".
+// "accuracy 0.012 m, completeness 0.034 m, F1 0.81 / 0.93 / 0.98 at 0.05 / 0.10 / 0.20 m (...), obstacles
+// mapped 9 of 10, false free 0.42 % (51 of 12034 free cells)".
 std::string MetricsLine(const rovio::MapComparison& c) {
   const auto number = [](double value, const char* format) {
     if (!std::isfinite(value)) return std::string("n/a");
@@ -69,9 +70,17 @@ std::string MetricsLine(const rovio::MapComparison& c) {
     f1 += (f1.empty() ? "" : " / ") + number(pr.f1, "%.3f");
     thresholds += (thresholds.empty() ? "" : " / ") + number(pr.threshold_m, "%.2f");
   }
-  return "accuracy " + number(c.accuracy_m, "%.4f") + " m, completeness " + number(c.completeness_m, "%.4f") +
-         " m, F1 " + f1 + " at " + thresholds + " m (" + std::to_string(c.occupied_cells) + " occupied cells, " +
-         std::to_string(c.truth_points) + " visible truth points)";
+  std::string line = "accuracy " + number(c.accuracy_m, "%.4f") + " m, completeness " +
+                     number(c.completeness_m, "%.4f") + " m, F1 " + f1 + " at " + thresholds + " m (" +
+                     std::to_string(c.occupied_cells) + " occupied cells, " + std::to_string(c.truth_points) +
+                     " visible truth points), obstacles mapped " + std::to_string(c.obstacles_mapped) + " of " +
+                     std::to_string(c.obstacles_near);
+  if (c.false_free) {
+    line += ", false free " + number(100.0 * c.false_free->fraction, "%.2f") + " % (" +
+            std::to_string(c.false_free->false_free_cells) + " of " + std::to_string(c.false_free->free_cells) +
+            " free cells)";
+  }
+  return line;
 }
 
 }  // namespace
@@ -119,8 +128,17 @@ int main(int argc, char** argv) {
   app.add_option("--false-edge-rows", options.false_edge_rows, "Down head: ignore edges in this many bottom rows")
       ->check(CLI::Range(0, 479))
       ->capture_default_str();
+  app.add_option("--turn-window", options.turn_window_deg,
+                 "A measured turn counts only between 0 and the commanded turn widened by this, degrees")
+      ->check(CLI::Range(0.0, 360.0))
+      ->capture_default_str();
   app.add_flag("--hit-count", hit_count, "The second paper's hit-count grid instead of log-odds");
   app.add_flag("--no-scan-matching", no_scan_matching, "Trust the commanded moves between stations");
+  bool no_head_check = false, no_weak_edges = false;
+  app.add_flag("--no-weak-edges", no_weak_edges,
+               "Edges: only the paper's thresholds (fractions of the strongest gradient), no weak floor contacts");
+  app.add_flag("--no-head-check", no_head_check,
+               "Edges: take each head's boundary as it is (the papers), not only where the other head agrees");
   app.add_flag("--oracle", options.oracle, "Use the dataset's pose_truth (evaluation only)");
   app.add_flag("--quiet", quiet, "No progress on stderr");
 
@@ -154,6 +172,8 @@ int main(int argc, char** argv) {
     options.commanded_rotation = rotation == "commanded";
     if (!options.commanded_rotation) options.rotation.method = rovio::ParseRotationMethod(rotation, "", "--rotation");
     options.scan_matching = !no_scan_matching;
+    options.head_check = !no_head_check;
+    options.weak_edges.enabled = !no_weak_edges;
     options.edges.channels = edge_channels == "grey" ? rovio::EdgeChannels::kGrey : rovio::EdgeChannels::kLargestChannel;
     options.floor = floor_variant == "paper" ? rovio::PaperFloorSegmentation() : rovio::RobustFloorSegmentation();
     options.ranging.bearing = rovio::ParseBearingMode(bearing, "", "--bearing");
@@ -175,6 +195,9 @@ int main(int argc, char** argv) {
       bool from_truth = !result.steps.empty();  // every station's first step has pose_truth
       for (const rovio::StepResult& s : result.steps) from_truth = from_truth && (s.step != 0 || s.truth.has_value());
       extras["metrics"]["stations_seen_from"] = from_truth ? "pose_truth" : "mapper estimate";
+      bool every_step = !result.steps.empty();  // the free cells are seen from every step
+      for (const rovio::StepResult& s : result.steps) every_step = every_step && s.truth.has_value();
+      extras["metrics"]["free_cells_seen_from"] = every_step ? "pose_truth" : "mapper estimate";
       extras["metrics"]["max_range_m"] = options.max_range_m;
     }
     rovio::WriteMapOutputs(out_dir, result, options, dataset.scene_truth, extras);

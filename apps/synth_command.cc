@@ -15,6 +15,7 @@ namespace {
 
 struct SynthArgs {
   std::string out_dir;
+  bool list_worlds = false;
   std::string sets = "calibration,chessboard,scan,colors";
   SynthOptions options;
 };
@@ -41,7 +42,9 @@ void RegisterSynthCommand(CLI::App& app) {
   auto args = std::make_shared<SynthArgs>();
   CLI::App* synth = app.add_subcommand(
       "synth", "Render a synthetic Rovio dataset with exact ground truth (calibration, chessboard, scan, colors).");
-  synth->add_option("OUT_DIR", args->out_dir, "Output folder (must be empty or absent, unless --force)")->required();
+  // Required unless --list-worlds (checked in the callback).
+  synth->add_option("OUT_DIR", args->out_dir, "Output folder (must be empty or absent, unless --force)");
+  synth->add_flag("--list-worlds", args->list_worlds, "Print the built-in world names, one a line, and exit");
   synth->add_option("--robot", args->options.robot,
                     "True robot: built-in name (" + JoinNames(BuiltinRobotNames()) + ") or a parameter file")
       ->capture_default_str();
@@ -73,6 +76,12 @@ void RegisterSynthCommand(CLI::App& app) {
   synth->add_flag("--force", args->options.force, "Replace a non-empty output folder");
   synth->add_flag("--quiet", args->options.quiet, "No progress on stderr");
   synth->callback([args]() {
+    if (args->list_worlds) {
+      for (const std::string& name : BuiltinWorldNames()) std::cout << name << "\n";
+      std::cout << std::flush;
+      return;
+    }
+    if (args->out_dir.empty()) throw CLI::RequiredError("OUT_DIR");
     args->options.sets = SplitSets(args->sets);
     const SynthSummary summary = Synthesize(args->out_dir, args->options);
     std::cout << FormatSynthSummary(summary) << std::flush;

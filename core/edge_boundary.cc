@@ -385,7 +385,8 @@ WeakEdgeRows LowestContactRows(const cv::Mat& image, const EdgeMap& edges, int i
   }
   out.low_abs = low / kEdgeGreyScale;
   out.high_abs = high / kEdgeGreyScale;
-  if (!options.enabled || edges.max_magnitude <= 0.0 || (low >= paper_low && high >= paper_high)) {
+  if (!options.enabled || edges.max_magnitude <= 0.0 ||
+      (low >= paper_low && high >= paper_high && !options.check_strong_edges)) {
     out.row_px = LowestEdgeRows(edges, ignore_bottom_rows, subpixel);  // nothing weaker to look for
     return out;
   }
@@ -398,12 +399,16 @@ WeakEdgeRows LowestContactRows(const cv::Mat& image, const EdgeMap& edges, int i
   for (int v = image.rows - 1 - ignore_bottom_rows; v >= 0 && open > 0; --v) {
     const uchar* weak = out.weak_edges.ptr<uchar>(v);
     const uchar* strong = edges.edges.ptr<uchar>(v);
-    const int above = v - options.above_px;
-    const uchar* mask_row = above >= 0 ? mask.ptr<uchar>(std::min(mask.rows - 1, above / s)) : nullptr;
+    // Floor at either of two heights above the edge: a grout line or a seam
+    // a few pixels wide has floor right above it.
+    const int near = v - options.above_px, far = v - 2 * options.above_px;
+    const uchar* near_row = near >= 0 ? mask.ptr<uchar>(std::min(mask.rows - 1, near / s)) : nullptr;
+    const uchar* far_row = far >= 0 ? mask.ptr<uchar>(std::min(mask.rows - 1, far / s)) : nullptr;
     for (int u = 0; u < width; ++u) {
       if (rows[u] >= 0 || (weak[u] == 0 && strong[u] == 0)) continue;
-      const bool floor_above = mask_row && mask_row[std::min(mask.cols - 1, u / s)] != 0;
-      if (strong[u] == 0 && floor_above) continue;  // a mark on the floor
+      const int m = std::min(mask.cols - 1, u / s);
+      const bool floor_above = (near_row && near_row[m] != 0) || (far_row && far_row[m] != 0);
+      if (floor_above && (strong[u] == 0 || options.check_strong_edges)) continue;  // a mark on the floor
       rows[u] = v;
       --open;
     }

@@ -90,7 +90,7 @@ std::vector<double> LowestEdgeRows(const EdgeMap& edges, int ignore_bottom_rows,
 // floor sample (the floor segmentation's rectangle at the bottom centre), when
 // they are lower than the paper's. Its extra edges are as strong as the
 // carpet's strongest texture, so one counts only where the floor model says
-// that the image `above_px` above it is not floor (a carpet blotch, a tile's
+// that the image `above_px` and 2 `above_px` above it is not floor (a carpet blotch, a tile's
 // grout, a plank's seam have floor on both sides). The floor model is the
 // floor segmentation's (FloorSegmentationOptions, sizes for the full image) on
 // the image shrunk `mask_scale` times (it only has to say what lies above an
@@ -101,6 +101,10 @@ struct WeakEdgeOptions {
   double low_quantile = 0.95;
   int above_px = 6;
   int mask_scale = 4;
+  // Also the paper's own edges count only with something other than floor
+  // above them: a tiled floor's grout and a plank's seam pass the paper's
+  // thresholds and have floor on both sides.
+  bool check_strong_edges = true;
   FloorSegmentationOptions floor = RobustFloorSegmentation();
 };
 

@@ -1,6 +1,7 @@
 #include "eval/evaluation.h"
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -402,6 +403,17 @@ std::string MapperSettings(const MapperOptions& o) {
   return s.str();
 }
 
+// Fills the cells holding `centres` on a DrawMap picture (its layout: k
+// pixels per cell, the top row the grid's max y), in `colour` (BGR).
+void MarkCells(cv::Mat& picture, const GridGeometry& g, int k, const std::vector<Eigen::Vector2d>& centres,
+               const cv::Scalar& colour) {
+  for (const Eigen::Vector2d& centre : centres) {
+    const cv::Point cell = g.CellOf(centre);
+    if (!g.Contains(cell)) continue;
+    cv::rectangle(picture, cv::Rect(cell.x * k, (g.rows - 1 - cell.y) * k, k, k), colour, cv::FILLED);
+  }
+}
+
 MapEvaluation EvaluateMap(const Dataset& dataset, const MapResult& result, const MapperOptions& mapper) {
   MapEvaluation out;
   out.settings = MapperSettings(mapper);
@@ -417,6 +429,10 @@ MapEvaluation EvaluateMap(const Dataset& dataset, const MapResult& result, const
   out.occupied = std::move(compared.occupied);
   out.station_xy = std::move(compared.viewpoints);
   out.comparison = std::move(compared.comparison);
+  const bool from_truth =
+      !result.steps.empty() && std::all_of(result.steps.begin(), result.steps.end(),
+                                           [](const StepResult& s) { return s.truth.has_value(); });
+  out.seen_from = from_truth ? "pose_truth" : "mapper estimate";
   for (const StationResult& station : result.stations) {
     for (const StepResult& first : result.steps) {
       if (first.station != station.station || first.step != 0 || !first.truth) continue;
@@ -428,7 +444,14 @@ MapEvaluation EvaluateMap(const Dataset& dataset, const MapResult& result, const
       break;
     }
   }
-  out.picture = DrawMap(result, dataset.scene_truth, 4);
+  constexpr int kPixelsPerCell = 4;
+  out.picture = DrawMap(result, dataset.scene_truth, kPixelsPerCell);
+  if (out.comparison.false_free) {
+    MarkCells(out.picture, result.grid.geometry(), kPixelsPerCell, out.comparison.false_free->centres,
+              cv::Scalar(255, 0, 255));
+    cv::putText(out.picture, "magenta: false free (no viewpoint sees it)", {10, 36},
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 0, 255), 1, cv::LINE_AA);
+  }
   return out;
 }
 
@@ -782,8 +805,9 @@ Json MapJson(const MapEvaluation& m) {
     reasons["table_i_mean_error_m"] = m.comparison.table_i.empty() ? "no landmark and no visible corner"
                                                                     : "no Table I point has an occupied cell within 0.5 m";
   }
-  if (!reasons.empty()) j["reasons"] = reasons;
+  for (const auto& [key, why] : reasons.items()) j["reasons"][key] = why;  // beside the comparison's own
   j["paper_table_i_mean_error_m"] = 0.1846;
+  j["seen_from"] = m.seen_from;
   j["mapper"] = m.settings;
   return j;
 }

@@ -101,7 +101,8 @@ struct MapEvaluation {
   std::vector<Eigen::Vector2d> station_xy;  // where each station scanned from
   FloorPlanTruth truth;
   double cell_m = 0.0;
-  cv::Mat picture;  // the mapper's map.png picture, truth drawn over it
+  cv::Mat picture;  // the mapper's map.png picture, truth drawn over it, false-free cells magenta
+  std::string seen_from;  // the viewpoints' poses: "pose_truth" or "mapper estimate"
   std::string settings;  // the mapper settings used, for a person
 };
 

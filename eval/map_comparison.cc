@@ -220,6 +220,41 @@ bool VisibleFrom(const Vector2d& station, const Vector2d& sample, const FloorPla
   return true;
 }
 
+std::vector<Box> FootprintBoxes(const FloorPlanTruth& truth) {
+  std::vector<Box> boxes(truth.footprints.size());
+  for (size_t f = 0; f < truth.footprints.size(); ++f) {
+    for (const Vector2d& q : truth.footprints[f].polygon) boxes[f].Extend(q);
+  }
+  return boxes;
+}
+
+// Obstacles mapped: of the footprints that are not walls and come within
+// `near_m` of a station, how many have an occupied cell within `match_m`
+// (0 inside). Sets the counts and the fraction of `result`.
+void CountObstaclesMapped(const std::vector<Vector2d>& occupied, const std::vector<Vector2d>& stations,
+                          const FloorPlanTruth& truth, double near_m, double match_m, MapComparison& result) {
+  for (const FloorPlanTruth::Footprint& footprint : truth.footprints) {
+    if (footprint.label == "wall") continue;
+    const bool near = std::any_of(stations.begin(), stations.end(), [&](const Vector2d& s) {
+      return DistanceToBoundary(s, footprint.polygon) <= near_m;
+    });
+    if (!near) continue;
+    ++result.obstacles_near;
+    Box reach;
+    for (const Vector2d& q : footprint.polygon) reach.Extend(q);
+    reach.lo.array() -= match_m, reach.hi.array() += match_m;
+    const bool mapped = std::any_of(occupied.begin(), occupied.end(), [&](const Vector2d& p) {
+      Box cell;
+      cell.Extend(p);
+      return reach.Overlaps(cell) && DistanceToPolygon(p, footprint.polygon) <= match_m;
+    });
+    result.obstacles_mapped += mapped;
+  }
+  if (result.obstacles_near > 0) {
+    result.obstacles_mapped_fraction = static_cast<double>(result.obstacles_mapped) / result.obstacles_near;
+  }
+}
+
 double Mean(const std::vector<double>& values) {
   if (values.empty()) return kNaN;
   double sum = 0.0;
@@ -290,10 +325,7 @@ double DistanceToFloorPlanM(const Eigen::Vector2d& p, const FloorPlanTruth& trut
 std::vector<bool> VisibleTruthPoints(const std::vector<Eigen::Vector2d>& points,
                                      const std::vector<Eigen::Vector2d>& stations, const FloorPlanTruth& truth,
                                      double max_range_m, double near_m) {
-  std::vector<Box> boxes(truth.footprints.size());
-  for (size_t f = 0; f < truth.footprints.size(); ++f) {
-    for (const Vector2d& q : truth.footprints[f].polygon) boxes[f].Extend(q);
-  }
+  const std::vector<Box> boxes = FootprintBoxes(truth);
   std::vector<bool> visible(points.size(), false);
   for (size_t i = 0; i < points.size(); ++i) {
     for (const Vector2d& station : stations) {
@@ -304,6 +336,46 @@ std::vector<bool> VisibleTruthPoints(const std::vector<Eigen::Vector2d>& points,
     }
   }
   return visible;
+}
+
+FalseFreeCells MeasureFalseFree(const FreeSpace& free, double cell_m, const FloorPlanTruth& truth) {
+  if (!(cell_m > 0.0)) throw std::invalid_argument("MeasureFalseFree: cell_m must be positive");
+  FalseFreeCells out;
+  out.free_cells = static_cast<int>(free.centres.size());
+  if (truth.footprints.empty()) {
+    out.reason = "no true footprints (landmarks only)";
+    return out;
+  }
+  if (free.centres.empty()) {
+    out.reason = "the map has no free cell";
+    return out;
+  }
+  if (free.viewpoints.empty()) {
+    out.reason = "no viewpoint the free cells were seen from";
+    return out;
+  }
+  const std::vector<Box> boxes = FootprintBoxes(truth);
+  // Neighbouring cells are mostly seen from the same viewpoint: try the last
+  // one that saw a cell first (the answer does not depend on the order).
+  size_t last_seen_from = 0;
+  const auto seen = [&](const Vector2d& centre) {
+    for (size_t k = 0; k < free.viewpoints.size(); ++k) {
+      const size_t v = (last_seen_from + k) % free.viewpoints.size();
+      if (VisibleFrom(free.viewpoints[v], centre, truth, boxes, kInf, cell_m)) {
+        last_seen_from = v;
+        return true;
+      }
+    }
+    return false;
+  };
+  for (const Vector2d& centre : free.centres) {
+    if (seen(centre)) continue;
+    ++out.false_free_cells;
+    ++(DistanceToFloorPlanM(centre, truth) == 0.0 ? out.inside_footprint : out.behind_footprint);
+    out.centres.push_back(centre);
+  }
+  out.fraction = static_cast<double>(out.false_free_cells) / out.free_cells;
+  return out;
 }
 
 // A vertex where the outline turns by at least 30 degrees: a corner a person
@@ -388,6 +460,15 @@ MapComparison CompareMap(const std::vector<Eigen::Vector2d>& occupied_centres, d
   }
   result.table_i = std::move(rows);
   result.table_i_mean_error_m = Mean(table_errors);
+  CountObstaclesMapped(occupied_centres, stations, truth, options.obstacle_near_m, options.obstacle_match_m, result);
+  return result;
+}
+
+MapComparison CompareMap(const std::vector<Eigen::Vector2d>& occupied_centres, const FreeSpace& free,
+                         double cell_m, const std::vector<Eigen::Vector2d>& stations, const FloorPlanTruth& truth,
+                         const MapComparisonOptions& options) {
+  MapComparison result = CompareMap(occupied_centres, cell_m, stations, truth, options);
+  result.false_free = MeasureFalseFree(free, cell_m, truth);
   return result;
 }
 
@@ -405,16 +486,33 @@ Json MapComparisonToJson(const MapComparison& comparison) {
                      {"true_xy_m", XyOrNull(row.true_xy)},
                      {"error_m", NumberOrNull(row.error_m)}});
   }
-  return {{"accuracy_m", NumberOrNull(comparison.accuracy_m)},
-          {"completeness_m", NumberOrNull(comparison.completeness_m)},
-          {"chamfer_m", NumberOrNull(comparison.chamfer_m)},
-          {"occupied_cells", comparison.occupied_cells},
-          {"truth_points", comparison.truth_points},
-          {"f1", f1},
-          {"table_i", table},
-          {"table_i_mean_error_m", NumberOrNull(comparison.table_i_mean_error_m)},
-          {"table_i_not_mapped", comparison.table_i_not_mapped},
-          {"unknown_policy", comparison.unknown_policy}};
+  Json j = {{"accuracy_m", NumberOrNull(comparison.accuracy_m)},
+            {"completeness_m", NumberOrNull(comparison.completeness_m)},
+            {"chamfer_m", NumberOrNull(comparison.chamfer_m)},
+            {"occupied_cells", comparison.occupied_cells},
+            {"truth_points", comparison.truth_points},
+            {"f1", f1},
+            {"table_i", table},
+            {"table_i_mean_error_m", NumberOrNull(comparison.table_i_mean_error_m)},
+            {"table_i_not_mapped", comparison.table_i_not_mapped},
+            {"obstacles_near", comparison.obstacles_near},
+            {"obstacles_mapped", comparison.obstacles_mapped},
+            {"obstacles_mapped_fraction", NumberOrNull(comparison.obstacles_mapped_fraction)},
+            {"unknown_policy", comparison.unknown_policy}};
+  Json reasons = Json::object();
+  if (comparison.obstacles_near == 0) {
+    reasons["obstacles_mapped_fraction"] = "no true obstacle (other than a wall) near a station";
+  }
+  if (const std::optional<FalseFreeCells>& ff = comparison.false_free) {
+    j["free_cells"] = ff->free_cells;
+    j["false_free_cells"] = ff->false_free_cells;
+    j["false_free_inside_cells"] = ff->inside_footprint;
+    j["false_free_behind_cells"] = ff->behind_footprint;
+    j["false_free_fraction"] = NumberOrNull(ff->fraction);
+    if (!ff->reason.empty()) reasons["false_free_fraction"] = ff->reason;
+  }
+  if (!reasons.empty()) j["reasons"] = reasons;
+  return j;
 }
 
 }  // namespace rovio

@@ -18,7 +18,18 @@
 //    outline turns by 30 degrees or more, so a round outline has none), the nearest occupied
 //    cell centre within `table_match_radius_m` is its mapped position and the
 //    distance between them its error; points with none are listed as not
-//    mapped and left out of the mean.
+//    mapped and left out of the mean;
+//  - obstacles mapped: of the floor-touching footprints that are not walls
+//    and lie within `obstacle_near_m` of a station, the share with an
+//    occupied cell within `obstacle_match_m` of them;
+//  - false free (when given the grid's free cells): a free cell is false-free
+//    when no viewpoint sees its centre, i.e. the straight line from every
+//    viewpoint to it passes through a footprint's interior (range unlimited;
+//    the last cell before the centre is not tested, so that a free cell
+//    straddling a footprint's face is not counted). That covers centres
+//    inside a footprint (a wall or an obstacle mapped as floor) and behind
+//    one (space that leaked through it). A robot driving on the map must
+//    never find free space there.
 
 #include <Eigen/Core>
 
@@ -84,7 +95,30 @@ struct MapComparisonOptions {
   double max_range_m = 2.5;           // what a station can see
   double table_match_radius_m = 0.5;  // Table I: farthest mapped point accepted
   std::vector<double> thresholds_m = {0.05, 0.10, 0.20};
+  double obstacle_near_m = 1.5;    // obstacles this close to a station should be mapped
+  double obstacle_match_m = 0.10;  // ... by an occupied cell this close to them
 };
+
+// The grid's free cells and where their rays came from: the input of the
+// false-free measure.
+struct FreeSpace {
+  std::vector<Eigen::Vector2d> centres;     // free cell centres (world, m)
+  std::vector<Eigen::Vector2d> viewpoints;  // where the rays were cast from
+};
+
+struct FalseFreeCells {
+  int free_cells = 0;
+  int false_free_cells = 0;  // = inside + behind
+  int inside_footprint = 0;  // centre inside a true footprint
+  int behind_footprint = 0;  // centre outside every footprint, hidden from every viewpoint
+  double fraction = kNaN;    // false_free_cells / free_cells
+  std::string reason;        // why `fraction` is undefined ("" when it is defined)
+  std::vector<Eigen::Vector2d> centres;  // the false-free cells, for pictures
+};
+
+// The false-free cells among `free` seen from its viewpoints (`cell_m`: the
+// grid's cell size, the stretch before each centre left untested).
+FalseFreeCells MeasureFalseFree(const FreeSpace& free, double cell_m, const FloorPlanTruth& truth);
 
 struct MapComparison {
   int occupied_cells = 0;
@@ -98,6 +132,10 @@ struct MapComparison {
   std::vector<TableIRow> table_i;
   double table_i_mean_error_m = kNaN;
   int table_i_not_mapped = 0;
+  int obstacles_near = 0;    // non-wall footprints within obstacle_near_m of a station
+  int obstacles_mapped = 0;  // ... with an occupied cell within obstacle_match_m
+  double obstacles_mapped_fraction = kNaN;
+  std::optional<FalseFreeCells> false_free;  // when the free cells were given
   std::string unknown_policy;  // the sentence stating how unknown cells count
 };
 
@@ -106,11 +144,20 @@ struct MapComparison {
 MapComparison CompareMap(const std::vector<Eigen::Vector2d>& occupied_centres, double cell_m,
                          const std::vector<Eigen::Vector2d>& stations, const FloorPlanTruth& truth,
                          const MapComparisonOptions& options = {});
+// The same and the false-free cells of `free` (MeasureFalseFree).
+MapComparison CompareMap(const std::vector<Eigen::Vector2d>& occupied_centres, const FreeSpace& free,
+                         double cell_m, const std::vector<Eigen::Vector2d>& stations, const FloorPlanTruth& truth,
+                         const MapComparisonOptions& options = {});
 
 // map entries: accuracy_m, completeness_m, chamfer_m, occupied_cells,
 // truth_points, f1 {"0.05": {precision, recall, f1}, ...}, table_i [{label,
 // mapped_xy_m (null), true_xy_m, error_m}], table_i_mean_error_m,
-// table_i_not_mapped, unknown_policy.
+// table_i_not_mapped, obstacles_near, obstacles_mapped,
+// obstacles_mapped_fraction, unknown_policy; with the free cells
+// free_cells, false_free_cells, false_free_inside_cells,
+// false_free_behind_cells and false_free_fraction.
+// Undefined numbers are null with their reason in "reasons" (here:
+// obstacles_mapped_fraction, false_free_fraction).
 Json MapComparisonToJson(const MapComparison& comparison);
 
 }  // namespace rovio

@@ -290,20 +290,35 @@ ReportSection RotationReportSection(const RotationEvaluation& r, const GnuplotOp
 // ---------------------------------------------------------------------------
 // Map.
 
+// A robot drives on the map: free space it never observed must be rare.
+constexpr double kFalseFreeGoal = 0.01;
+
+// Pass when every goal that can be judged holds: Table I within the paper's
+// mean, at most 1 % of the free cells false-free.
 SummaryLine MapSummary(const MapEvaluation& m) {
   SummaryLine line{"map", ReportStatus::kInfo, ""};
   const MapComparison& c = m.comparison;
   std::ostringstream text;
+  bool judged = false, failed = false;
   if (std::isfinite(c.table_i_mean_error_m)) {
     text << "Table I mean error " << FixedDigits(100.0 * c.table_i_mean_error_m, 1) << " cm over "
          << (c.table_i.size() - c.table_i_not_mapped) << " points (paper 18.46 cm); ";
-    line.status = c.table_i_mean_error_m <= 0.1846 ? ReportStatus::kPass : ReportStatus::kWarn;
+    judged = true;
+    failed |= c.table_i_mean_error_m > 0.1846;
   }
+  if (c.false_free && std::isfinite(c.false_free->fraction)) {
+    text << "false free " << Percent(c.false_free->fraction) << " of " << Count(c.false_free->free_cells)
+         << " free cells (goal <= 1 %); ";
+    judged = true;
+    failed |= c.false_free->fraction > kFalseFreeGoal;
+  }
+  if (judged) line.status = failed ? ReportStatus::kWarn : ReportStatus::kPass;
   text << "accuracy " << FixedOrDash(100.0 * c.accuracy_m, 1) << " cm, completeness "
        << FixedOrDash(100.0 * c.completeness_m, 1) << " cm";
   for (const PrecisionRecall& pr : c.f1) {
     if (std::abs(pr.threshold_m - 0.10) < 1e-9) text << ", F1@0.10 m " << FixedOrDash(pr.f1, 3);
   }
+  if (c.obstacles_near > 0) text << ", obstacles mapped " << c.obstacles_mapped << " of " << c.obstacles_near;
   line.text = text.str();
   return line;
 }
@@ -326,6 +341,20 @@ ReportSection MapReportSection(const MapEvaluation& m, const GnuplotOptions& gnu
                             "precision " + FixedOrDash(pr.precision, 3) + ", recall " +
                                 FixedOrDash(pr.recall, 3)});
   }
+  metrics.rows.push_back({"obstacles mapped", Percent(c.obstacles_mapped_fraction, 1),
+                          Count(c.obstacles_mapped) + " of " + Count(c.obstacles_near) +
+                              " obstacles (not walls) within 1.5 m of a station have an occupied cell within 0.10 m"});
+  if (const std::optional<FalseFreeCells>& ff = c.false_free) {
+    metrics.rows.push_back({"free cells", Count(ff->free_cells), "cells the map marks free"});
+    metrics.rows.push_back({"false free", Percent(ff->fraction),
+                            Count(ff->false_free_cells) + " free cells no step's viewpoint sees (" +
+                                Count(ff->inside_footprint) + " inside a true footprint, " +
+                                Count(ff->behind_footprint) + " behind one); goal <= 1 %" +
+                                (ff->reason.empty() ? "" : "; undefined: " + ff->reason)});
+  }
+  metrics.note = "False free: a free cell whose centre no step's down camera (at " + m.seen_from +
+                 ") sees, i.e. every straight line to it crosses a true footprint before its last cell. A robot "
+                 "planning on the map would drive there.";
   s.tables.push_back(metrics);
 
   ReportTable table_i = MakeTable("map_table_i", "The second paper's Table I: mapped against true positions (m)");
@@ -380,17 +409,30 @@ ReportSection MapReportSection(const MapEvaluation& m, const GnuplotOptions& gnu
     errors.x.insert(errors.x.end(), {row.true_xy.x(), row.mapped_xy->x(), kNaN});
     errors.y.insert(errors.y.end(), {row.true_xy.y(), row.mapped_xy->y(), kNaN});
   }
+  PlotSeries false_free{"false-free cells", {}, {}, "points", "#FF00FF"};
+  if (c.false_free) {
+    for (const Eigen::Vector2d& p : c.false_free->centres) {
+      false_free.x.push_back(p.x());
+      false_free.y.push_back(p.y());
+    }
+  }
   plot.series = {truth, occupied, stations, errors};
-  s.figures.push_back(Figure("map_truth", "The map's occupied cells (black) over the true footprints (green)",
-                             "black cells on the green outlines, none floating in free space or behind walls",
+  if (!false_free.x.empty()) plot.series.push_back(false_free);
+  s.figures.push_back(Figure("map_truth",
+                             "The map's occupied cells (black) over the true footprints (green); free cells no "
+                             "viewpoint sees (false free) magenta",
+                             "black cells on the green outlines, none floating in free space or behind walls; no "
+                             "magenta (free space leaking into or through a footprint)",
                              XyPlotSvg(plot, "map_truth", gnuplot)));
   if (!m.picture.empty()) {
     std::vector<uchar> png;
     cv::imencode(".png", m.picture, png);
     ReportFigure picture;
     picture.id = "map_picture";
-    picture.caption = "The mapper's map.png: free white, occupied black, unknown grey, rays blue, poses red, truth green";
-    picture.good = "white free space bounded by black walls that lie on the green truth, no white beyond the walls";
+    picture.caption = "The mapper's map.png: free white, occupied black, unknown grey, rays blue, poses red, truth "
+                      "green; false-free cells magenta";
+    picture.good = "white free space bounded by black walls that lie on the green truth, no white beyond the walls, "
+                   "no magenta";
     picture.png.assign(png.begin(), png.end());
     s.figures.push_back(picture);
   }

@@ -18,6 +18,7 @@ rovio_add_test(dataset_test dataset_test.cc rovio::core)
 rovio_add_test(camera_model_test camera_model_test.cc rovio::core)
 rovio_add_test(render_geometry_test render_geometry_test.cc rovio::datasets)
 rovio_add_test(scene_test scene_test.cc rovio::datasets)
+rovio_add_test(render_surfaces_test render_surfaces_test.cc rovio::datasets)
 rovio_add_test(cli_test cli_test.cc rovio::core)
 add_dependencies(cli_test rovio)  # runs the real `rovio` binary
 rovio_add_test(chessboard_test chessboard_test.cc rovio::datasets)
@@ -49,6 +50,7 @@ rovio_add_test(target_finding_test target_finding_test.cc rovio::classify rovio:
 rovio_add_test(classify_cli_test classify_cli_test.cc rovio::classify rovio::datasets)
 add_dependencies(classify_cli_test rovio)  # runs `rovio train-colors` and `rovio classify`
 rovio_add_test(eval_metrics_test eval_metrics_test.cc rovio::eval)
+rovio_add_test(map_robustness_test map_robustness_test.cc rovio::calib rovio::eval rovio::datasets)
 # Reports (reports/): CSV, Markdown and HTML rendering, gnuplot figures, and the page in a headless browser.
 rovio_add_test(reports_test reports_test.cc rovio::reports)
 rovio_add_test(report_browser_test report_browser_test.cc rovio::reports Threads::Threads)

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -66,6 +68,27 @@ TEST_F(Cli, Help) {
   for (const char* option : {"--robot", "--world", "--sets", "--seed", "--clean", "--force", "--quiet"}) {
     EXPECT_TRUE(Contains(r.out, option)) << option;
   }
+  ExpectNoOutput();
+}
+
+// One built-in world a line: the world files shipped in datasets/worlds/
+// (materials.json is not a world), nothing on stderr, nothing written.
+TEST_F(Cli, ListWorlds) {
+  const CommandResult r = Run("synth --list-worlds");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  std::set<std::string> listed;
+  std::stringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_FALSE(line.empty());
+    EXPECT_TRUE(listed.insert(line).second) << "listed twice: " << line;
+  }
+  std::set<std::string> shipped;
+  for (const fs::directory_entry& e : fs::directory_iterator(source_ / "datasets/worlds")) {
+    if (e.path().extension() == ".json" && e.path().stem() != "materials") shipped.insert(e.path().stem().string());
+  }
+  EXPECT_EQ(listed, shipped);
+  for (const char* world : {"lab", "arena", "range"}) EXPECT_TRUE(listed.count(world)) << world;
   ExpectNoOutput();
 }
 

@@ -369,6 +369,131 @@ TEST(MapComparison, ExactNumbersOnAThickWall) {
   EXPECT_EQ(MapComparisonToJson(CompareMap(cells, 0.5, {}, truth))["f1"].begin().key(), "0.05");
 }
 
+// A 2 x 2 m room ([0, 2]^2 inside) walled by 0.2 m footprints labelled
+// "wall", for the false-free measure (cell 0.05 m: the last 0.05 m before a
+// cell centre is not tested).
+FloorPlanTruth ThickWalledRoom() {
+  FloorPlanTruth truth;
+  truth.footprints = {Rect("wall", -0.2, -0.2, 2.2, 0.0), Rect("wall", -0.2, 2.0, 2.2, 2.2),
+                      Rect("wall", -0.2, 0.0, 0.0, 2.0), Rect("wall", 2.0, 0.0, 2.2, 2.0)};
+  return truth;
+}
+
+TEST(MapComparison, FalseFreeCellsInsideAndBehindWalls) {
+  const FloorPlanTruth truth = ThickWalledRoom();
+  FreeSpace free;
+  free.viewpoints = {Vector2d(1.0, 1.0)};
+  free.centres = {
+      Vector2d(0.5, 0.5),     // in the room
+      Vector2d(1.9, 1.9),     // in the room, near a corner
+      Vector2d(0.025, 1.0),   // in the room, against the west wall
+      Vector2d(-0.01, 1.0),   // straddles the west wall's inner face: 0.01 m in, within the untested 0.05 m
+      Vector2d(-0.01, -0.01), // straddles the south-west inner corner
+      Vector2d(-0.1, 1.0),    // deep in the west wall: the line enters it 0.1 m before the centre
+      Vector2d(-0.5, 1.0),    // outside the room, behind the west wall
+      Vector2d(3.0, 3.0),     // outside, behind the north-east corner
+  };
+  const FalseFreeCells ff = MeasureFalseFree(free, 0.05, truth);
+  EXPECT_EQ(ff.free_cells, 8);
+  EXPECT_EQ(ff.false_free_cells, 3);
+  EXPECT_EQ(ff.inside_footprint, 1);
+  EXPECT_EQ(ff.behind_footprint, 2);
+  EXPECT_NEAR(ff.fraction, 3.0 / 8.0, kTol);
+  EXPECT_TRUE(ff.reason.empty());
+  EXPECT_EQ(ff.centres, std::vector<Vector2d>({Vector2d(-0.1, 1.0), Vector2d(-0.5, 1.0), Vector2d(3.0, 3.0)}));
+
+  // Range does not matter: a cell 20 m away in the open is seen.
+  free.centres = {Vector2d(20.0, 0.0)};
+  free.viewpoints = {Vector2d(0.0, 0.0)};
+  FloorPlanTruth open_floor;
+  open_floor.footprints = {Rect("aside", 5.0, 1.0, 6.0, 2.0)};
+  EXPECT_EQ(MeasureFalseFree(free, 0.05, open_floor).false_free_cells, 0);
+}
+
+TEST(MapComparison, FalseFreeBehindABoxUnlessAnotherViewpointSeesAroundIt) {
+  FloorPlanTruth truth = ThickWalledRoom();
+  truth.footprints.push_back(Rect("box", 0.9, 0.9, 1.1, 1.1));
+  const Vector2d west(0.5, 1.0), south(1.0, 0.4);
+  FreeSpace free;
+  free.centres = {
+      Vector2d(1.5, 1.0),  // east of the box: hidden from the west viewpoint; from the south the line
+                           // (1 + 0.5 t, 0.4 + 0.6 t) reaches x = 1.1 at t = 0.2, y = 0.52, below the box
+      Vector2d(1.0, 1.0),  // the box's centre, 0.1 m inside every face
+      Vector2d(0.7, 1.0),  // between the west viewpoint and the box
+  };
+  free.viewpoints = {west};
+  const FalseFreeCells one = MeasureFalseFree(free, 0.05, truth);
+  EXPECT_EQ(one.false_free_cells, 2);
+  EXPECT_EQ(one.behind_footprint, 1);
+  EXPECT_EQ(one.inside_footprint, 1);
+  free.viewpoints = {west, south};
+  const FalseFreeCells two = MeasureFalseFree(free, 0.05, truth);
+  EXPECT_EQ(two.false_free_cells, 1);  // only the box's centre, which no viewpoint sees
+  EXPECT_EQ(two.inside_footprint, 1);
+  EXPECT_EQ(two.behind_footprint, 0);
+  EXPECT_NEAR(two.fraction, 1.0 / 3.0, kTol);
+  free.viewpoints = {south, west};  // the order of the viewpoints does not matter
+  EXPECT_EQ(MeasureFalseFree(free, 0.05, truth).false_free_cells, 1);
+
+  // Through CompareMap and into the JSON.
+  const MapComparison m = CompareMap({Vector2d(0.875, 1.0)}, free, 0.05, {west}, truth);
+  ASSERT_TRUE(m.false_free.has_value());
+  const Json json = MapComparisonToJson(m);
+  EXPECT_EQ(json["free_cells"], 3);
+  EXPECT_EQ(json["false_free_cells"], 1);
+  EXPECT_EQ(json["false_free_inside_cells"], 1);
+  EXPECT_EQ(json["false_free_behind_cells"], 0);
+  EXPECT_NEAR(json["false_free_fraction"].get<double>(), 1.0 / 3.0, kTol);
+  EXPECT_FALSE(json.contains("reasons"));  // every number defined
+  // Without the free cells, CompareMap says nothing about them.
+  EXPECT_FALSE(MapComparisonToJson(CompareMap({Vector2d(0.875, 1.0)}, 0.05, {west}, truth)).contains("free_cells"));
+}
+
+TEST(MapComparison, FalseFreeIsUndefinedWithoutFreeCellsOrFootprints) {
+  const FloorPlanTruth truth = ThickWalledRoom();
+  const MapComparison none = CompareMap({Vector2d(0.0, 1.0)}, FreeSpace{{}, {Vector2d(1.0, 1.0)}}, 0.05,
+                                        {Vector2d(1.0, 1.0)}, truth);
+  ASSERT_TRUE(none.false_free.has_value());
+  EXPECT_TRUE(std::isnan(none.false_free->fraction));
+  const Json json = MapComparisonToJson(none);
+  EXPECT_EQ(json["free_cells"], 0);
+  EXPECT_EQ(json["false_free_cells"], 0);
+  EXPECT_TRUE(json["false_free_fraction"].is_null());
+  EXPECT_EQ(json["reasons"]["false_free_fraction"], "the map has no free cell");
+
+  FloorPlanTruth landmarks_only;
+  landmarks_only.landmarks = {{"tag", Vector2d(1.0, 1.0)}};
+  const FalseFreeCells ff = MeasureFalseFree(FreeSpace{{Vector2d(0.5, 0.5)}, {Vector2d(1.0, 1.0)}}, 0.05, landmarks_only);
+  EXPECT_EQ(ff.free_cells, 1);
+  EXPECT_TRUE(std::isnan(ff.fraction));
+  EXPECT_EQ(ff.reason, "no true footprints (landmarks only)");
+}
+
+TEST(MapComparison, ObstaclesNearAStationAreMappedWhenAnOccupiedCellIsClose) {
+  FloorPlanTruth truth = ThickWalledRoom();  // walls never count
+  truth.footprints.push_back(Rect("box", 0.9, 0.9, 1.1, 1.1));    // 0.4 m from the station
+  truth.footprints.push_back(Rect("crate", 0.3, 1.6, 0.5, 1.8));  // 0.6 m from it
+  truth.footprints.push_back(Rect("far", 1.8, 1.8, 1.9, 1.9));    // |(1.8, 1.8) - (0.5, 1)| = sqrt(2.33) > 1.5 m
+  const Vector2d station(0.5, 1.0);
+  // (0.85, 1.0) is 0.05 m from the box; (0.5, 1.45) 0.15 m from the crate; (1.85, 1.85) inside "far".
+  const std::vector<Vector2d> cells = {Vector2d(0.85, 1.0), Vector2d(0.5, 1.45), Vector2d(1.85, 1.85),
+                                       Vector2d(-0.1, 1.0)};
+  const MapComparison m = CompareMap(cells, 0.05, {station}, truth);
+  EXPECT_EQ(m.obstacles_near, 2);
+  EXPECT_EQ(m.obstacles_mapped, 1);
+  EXPECT_NEAR(m.obstacles_mapped_fraction, 0.5, kTol);
+  const Json json = MapComparisonToJson(m);
+  EXPECT_EQ(json["obstacles_near"], 2);
+  EXPECT_NEAR(json["obstacles_mapped_fraction"].get<double>(), 0.5, kTol);
+  // The crate's cell moved to 0.09 m from it: both mapped.
+  const MapComparison closer = CompareMap({Vector2d(0.85, 1.0), Vector2d(0.5, 1.51)}, 0.05, {station}, truth);
+  EXPECT_EQ(closer.obstacles_mapped, 2);
+  // A station far from every obstacle: undefined, with the reason.
+  const Json far = MapComparisonToJson(CompareMap(cells, 0.05, {Vector2d(10.0, 10.0)}, truth));
+  EXPECT_TRUE(far["obstacles_mapped_fraction"].is_null());
+  EXPECT_EQ(far["reasons"]["obstacles_mapped_fraction"], "no true obstacle (other than a wall) near a station");
+}
+
 // Table I lists the corners a person would measure: a square's four, none of
 // a round outline's 32 vertices (each turns by 11.25 degrees).
 TEST(MapComparison, TableIListsRealCornersOnly) {

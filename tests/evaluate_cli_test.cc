@@ -87,6 +87,22 @@ TEST_F(EvaluateTest, WritesEveryOutputWithNumbersThatAgreeWithIndependentComputa
   EXPECT_EQ(metrics["map"]["paper_table_i_mean_error_m"], 0.1846);
   EXPECT_FALSE(metrics["map"]["table_i"].empty());
 
+  // False free: every free cell of the same map counted, a fraction in [0, 1]
+  // split into cells inside a footprint and behind one; in the report too.
+  const Json& map = metrics["map"];
+  EXPECT_EQ(map["free_cells"], cv::countNonZero(mapped.grid.States() == static_cast<uint8_t>(CellState::kFree)));
+  ASSERT_TRUE(map["false_free_fraction"].is_number()) << map.dump();
+  const double false_free = map["false_free_fraction"];
+  EXPECT_GE(false_free, 0.0);
+  EXPECT_LE(false_free, 1.0);
+  EXPECT_EQ(map["false_free_cells"].get<int>(),
+            map["false_free_inside_cells"].get<int>() + map["false_free_behind_cells"].get<int>());
+  EXPECT_NEAR(false_free, map["false_free_cells"].get<double>() / map["free_cells"].get<double>(), 1e-12);
+  EXPECT_EQ(map["seen_from"], "pose_truth");
+  EXPECT_TRUE(map["obstacles_mapped_fraction"].is_number()) << map.dump();
+  EXPECT_TRUE(Contains(ReadText(report / "report.md"), "false free")) << "report.md";
+  EXPECT_TRUE(Contains(ReadText(report / "report.md"), "goal <= 1 %")) << "report.md";
+
   // Turn errors of the default (ORB) run, worked out here from the steps.
   double sum_sq = 0.0, worst = 0.0;
   int n = 0;
