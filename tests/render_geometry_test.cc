@@ -17,14 +17,6 @@ namespace {
 
 constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
-cv::Mat1f Grey(const cv::Mat& bgr) {
-  cv::Mat grey;
-  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-  cv::Mat1f out;
-  grey.convertTo(out, CV_32F);
-  return out;
-}
-
 // Subpixel row where column u's profile crosses halfway from the face above to
 // the floor below (linear interpolation between pixel centres).
 double EdgeRow(const cv::Mat1f& grey, int u) {
@@ -45,14 +37,6 @@ double EdgeRow(const cv::Mat1f& grey, int u) {
     }
   }
   return std::nan("");
-}
-
-RenderOptions ExactOptions() {
-  RenderOptions options;
-  options.supersample = 4;
-  options.sensor_effects = false;
-  options.vignetting = 0.0;
-  return options;
 }
 
 struct FaceCase {

@@ -22,22 +22,6 @@ namespace {
 
 constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
-RenderOptions ExactOptions() {
-  RenderOptions options;
-  options.supersample = 4;
-  options.sensor_effects = false;
-  options.vignetting = 0.0;
-  return options;
-}
-
-cv::Mat1f Grey(const cv::Mat& bgr) {
-  cv::Mat grey;
-  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-  cv::Mat1f out;
-  grey.convertTo(out, CV_32F);
-  return out;
-}
-
 // Camera of a head with no yaw, roll or lateral offset, pitched down by p at
 // height h: a floor point X ahead of the camera and Y to its left is at
 //   u = cx - fx Y / (cos p X + sin p h),  v = cy + fy (cos p h - sin p X) / (cos p X + sin p h),

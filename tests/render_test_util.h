@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/imgproc.hpp>
+
 #include "datasets/renderer.h"
 #include "datasets/scene.h"
 #include "datasets/synth.h"
@@ -26,6 +28,23 @@ inline RenderOptions CleanRenderOptions(int supersample = 2) {
   options.supersample = supersample;
   options.sensor_effects = false;
   return options;
+}
+
+// CleanRenderOptions with 4x4 supersampling and no vignetting: geometry to
+// a tenth of a pixel.
+inline RenderOptions ExactOptions() {
+  RenderOptions options = CleanRenderOptions(4);
+  options.vignetting = 0.0;
+  return options;
+}
+
+// The image's grey levels as floats.
+inline cv::Mat1f Grey(const cv::Mat& bgr) {
+  cv::Mat grey;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::Mat1f out;
+  grey.convertTo(out, CV_32F);
+  return out;
 }
 
 // A plain white face square to the robot at x = face_x, `face_width_m` wide,
