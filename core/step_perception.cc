@@ -71,10 +71,10 @@ StepPerception::Observation StepPerception::Observe(const cv::Mat& down, const c
     if (Uses(methods_, methods_.stereo)) {
       StereoEdgeMatch match = MatchStereoEdges(up, down, stereo_);
       rows_down = LowestContactRows(down, match.down_edges, options_.false_edge_rows, options_.weak_edges, true).row_px;
-      rows_up = options_.weak_edges.enabled
-                    ? LowestContactRows(up, match.up_edges, 0, options_.weak_edges, true).row_px
-                    : match.row_up_px;
-      stereo_down = match.row_down_px;
+      rows_up = LowestContactRows(up, match.up_edges, 0, options_.weak_edges, stereo_.edges.subpixel).row_px;
+      // The paper's pair: the up image's lowest edge and its match below it.
+      stereo_down = std::move(match.row_down_px);
+      stereo_up = std::move(match.row_up_px);
       down_map = std::move(match.down_edges);
       up_map = std::move(match.up_edges);
     } else {
@@ -98,9 +98,9 @@ StepPerception::Observation StepPerception::Observe(const cv::Mat& down, const c
                                ? rows_down[u]
                                : std::numeric_limits<double>::quiet_NaN();
         }
+        stereo_up = rows_up;
       }
     }
-    stereo_up = rows_up;
   } else {
     rows_down = SegmentFloor(down, floor_).row_px;
     rows_up = SegmentFloor(up, floor_).row_px;

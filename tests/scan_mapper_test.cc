@@ -15,6 +15,7 @@
 #include "core/ranging.h"
 #include "core/ros_map.h"
 #include "core/scan_mapper.h"
+#include "core/step_perception.h"
 #include "datasets/synth.h"
 #include "eval/map_metrics.h"
 #include "tests/command_line_util.h"
@@ -72,6 +73,38 @@ TEST_F(CleanScanTest, ReusedPerceptionMapsExactlyAsItsOwn) {
   }
   EXPECT_EQ(reused.grid.OccupiedCentres(), own.grid.OccupiedCentres());
   EXPECT_EQ(reused.timing.seconds.count("decode"), 0u);  // nothing decoded again
+}
+
+// Without the head check the stereo method is the paper's: the up image's
+// lowest edge and the first down edge in the shift window (MatchStereoEdges),
+// whatever rows the weak contacts give each head for the other methods.
+TEST_F(CleanScanTest, WithoutHeadCheckStereoPairsThePapersRows) {
+  MapperOptions options;
+  options.fusion = FusionRule::kStereo;
+  options.head_check = false;
+  ASSERT_TRUE(options.weak_edges.enabled);
+  const StepPerception perception(*params_, *params_path_, options);
+  const cv::Mat down = cv::imread(dataset_->PathOf("images/scan_s0_k00_down.png"), cv::IMREAD_COLOR);
+  const cv::Mat up = cv::imread(dataset_->PathOf("images/scan_s0_k00_up.png"), cv::IMREAD_COLOR);
+  ASSERT_FALSE(down.empty());
+  ASSERT_FALSE(up.empty());
+  const StepPerception::Observation seen = perception.Observe(down, up);
+
+  StereoEdgeOptions paper;
+  paper.edges = options.edges;
+  const ShiftRange shifts = StereoShiftRange(*params_, 0.25, 6.0);
+  paper.min_shift_px = shifts.min_px;
+  paper.max_shift_px = shifts.max_px;
+  const StereoEdgeMatch match = MatchStereoEdges(up, down, paper);
+  ASSERT_EQ(seen.stereo_up_rows_px.size(), match.row_up_px.size());
+  const auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
+  int pairs = 0;
+  for (size_t u = 0; u < match.row_up_px.size(); ++u) {
+    EXPECT_TRUE(same(seen.stereo_up_rows_px[u], match.row_up_px[u])) << u;
+    EXPECT_TRUE(same(seen.stereo_down_rows_px[u], match.row_down_px[u])) << u;
+    pairs += std::isfinite(match.row_down_px[u]) ? 1 : 0;
+  }
+  EXPECT_GT(pairs, 100);
 }
 
 TEST_F(CleanScanTest, ColumnRangesWithinTwoPercentUpToOneAndAHalfMetres) {
