@@ -286,10 +286,8 @@ EdgeBoundary FindEdgeBoundary(const cv::Mat& image, const EdgeBoundaryOptions& o
   ValidateCutOff(options.ignore_bottom_rows, image.rows, "ignore_bottom_rows");
   EdgeBoundary result;
   result.edges = DetectEdges(image, options.edges);
-  result.row_px = options.weak.enabled ? LowestContactRows(image, result.edges, options.ignore_bottom_rows,
-                                                          options.weak, options.edges.subpixel)
-                                            .row_px
-                                      : LowestEdgeRows(result.edges, options.ignore_bottom_rows, options.edges.subpixel);
+  result.row_px =
+      LowestContactRows(image, result.edges, options.ignore_bottom_rows, options.weak, options.edges.subpixel).row_px;
   return result;
 }
 
@@ -363,21 +361,23 @@ ShiftRange StereoShiftRange(const RobotParams& params, double near_m, double far
   return {static_cast<int>(std::floor(low - margin_px)), static_cast<int>(std::ceil(high + margin_px))};
 }
 
-}  // namespace rovio
-
-namespace rovio {
-
 WeakEdgeRows LowestContactRows(const cv::Mat& image, const EdgeMap& edges, int ignore_bottom_rows,
                                const WeakEdgeOptions& options, bool subpixel) {
   ValidateImage(image, "image");
   if (edges.edges.size() != image.size()) throw InputError("", "edges", "edge map and image differ in size");
   ValidateCutOff(ignore_bottom_rows, image.rows, "ignore_bottom_rows");
   WeakEdgeRows out;
+  out.low_abs = edges.low_abs;
+  out.high_abs = edges.high_abs;
+  if (!options.enabled) {
+    out.row_px = LowestEdgeRows(edges, ignore_bottom_rows, subpixel);
+    return out;
+  }
+  ValidateWeakOptions(options);
   const double paper_low = edges.low_abs * kEdgeGreyScale;
   const double paper_high = edges.high_abs * kEdgeGreyScale;
-  if (options.enabled) ValidateWeakOptions(options);
   double low = paper_low, high = paper_high;
-  if (options.enabled && edges.max_magnitude > 0.0) {
+  if (edges.max_magnitude > 0.0) {
     const cv::Rect sample = FloorSampleRect(image.size(), options.floor);
     std::tie(low, high) = MagnitudeQuantiles(edges, sample, options.low_quantile, options.high_quantile);
     low = std::min(low, paper_low);
@@ -385,8 +385,7 @@ WeakEdgeRows LowestContactRows(const cv::Mat& image, const EdgeMap& edges, int i
   }
   out.low_abs = low / kEdgeGreyScale;
   out.high_abs = high / kEdgeGreyScale;
-  if (!options.enabled || edges.max_magnitude <= 0.0 ||
-      (low >= paper_low && high >= paper_high && !options.check_strong_edges)) {
+  if (edges.max_magnitude <= 0.0 || (low >= paper_low && high >= paper_high && !options.check_strong_edges)) {
     out.row_px = LowestEdgeRows(edges, ignore_bottom_rows, subpixel);  // nothing weaker to look for
     return out;
   }

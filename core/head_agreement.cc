@@ -1,9 +1,9 @@
 #include "core/head_agreement.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "core/error.h"
@@ -30,14 +30,13 @@ void ValidateOptions(const HeadAgreementOptions& o) {
               "must be > 0");
 }
 
-// Where the floor point seen at (u, v) by `own` appears in `other`'s image; NaN
-// when the ray does not reach the floor, (inf, inf) when it is behind `other`.
-Eigen::Vector2d FloorPointInOther(const HeadRays& own, const Eigen::Vector3d& ray, const HeadRays& other) {
-  if (!(ray.z() < 0.0)) return Eigen::Vector2d::Constant(kNaN);
+// Where `other` sees the floor point that `own` sees along `ray` (robot
+// frame, pointing down); none when the point is behind `other`'s camera.
+std::optional<Eigen::Vector2d> FloorPointInOther(const HeadRays& own, const Eigen::Vector3d& ray, const HeadRays& other,
+                                                 const Eigen::Isometry3d& robot_to_other) {
   const Eigen::Vector3d centre = own.centre_robot();
-  const Eigen::Vector3d floor_point = centre + (-centre.z() / ray.z()) * ray;
-  const Eigen::Vector3d in_camera = other.camera_to_robot().inverse() * floor_point;
-  if (!(in_camera.z() > 1e-6)) return Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  const Eigen::Vector3d in_camera = robot_to_other * (centre + (-centre.z() / ray.z()) * ray);
+  if (!(in_camera.z() > 1e-6)) return std::nullopt;
   return other.camera().Project(in_camera);
 }
 
@@ -74,34 +73,28 @@ int HeadCheck::Count(HeadVerdict verdict) const {
 double FloorGradientLevel(const EdgeMap& edges, const std::vector<double>& rows_px, double quantile) {
   if (edges.dy.empty() || edges.dy.type() != CV_16SC1) throw InputError("", "edges.dy", "expected a CV_16SC1 map");
   CheckColumnCount(rows_px, edges.dy.cols, "rows_px");
-  std::vector<int> histogram(32769, 0);
-  int64_t count = 0;
+  std::vector<int> magnitudes;
   for (int u = 0; u < edges.dy.cols; u += 2) {
     if (!std::isfinite(rows_px[u])) continue;
     for (int v = static_cast<int>(std::ceil(rows_px[u])) + 3; v < edges.dy.rows; v += 2) {
-      ++histogram[std::abs(static_cast<int>(edges.dy.at<int16_t>(v, u)))];
-      ++count;
+      magnitudes.push_back(std::abs(static_cast<int>(edges.dy.at<int16_t>(v, u))));
     }
   }
-  if (count == 0) return 0.0;
-  const int64_t rank = static_cast<int64_t>(std::floor(quantile * static_cast<double>(count - 1)));
-  int64_t seen = 0;
-  for (size_t value = 0; value < histogram.size(); ++value) {
-    seen += histogram[value];
-    if (seen > rank) return static_cast<double>(value) / kEdgeGreyScale;
-  }
-  return 0.0;
+  if (magnitudes.empty()) return 0.0;
+  const auto nth = magnitudes.begin() +
+                   static_cast<std::ptrdiff_t>(std::floor(quantile * static_cast<double>(magnitudes.size() - 1)));
+  std::nth_element(magnitudes.begin(), nth, magnitudes.end());
+  return *nth / kEdgeGreyScale;
 }
 
 HeadAgreementChecker::HeadAgreementChecker(const RobotParams& params, const HeadAgreementOptions& options)
-    : params_(params), options_(options), down_(params, Head::kDown), up_(params, Head::kUp) {
+    : width_(params.width), height_(params.height), options_(options), down_(params, Head::kDown), up_(params, Head::kUp) {
   ValidateOptions(options);
 }
 
 HeadCheck HeadAgreementChecker::CheckHead(const HeadRays& own, const std::vector<double>& own_rows,
                                           const HeadRays& other, const std::vector<double>& other_rows,
                                           const EdgeMap& other_edges, double other_level) const {
-  const int width = params_.width, height = params_.height;
   HeadCheck check;
   check.rows_px = own_rows;
   check.verdicts.assign(own_rows.size(), HeadVerdict::kNone);
@@ -109,34 +102,36 @@ HeadCheck HeadAgreementChecker::CheckHead(const HeadRays& own, const std::vector
   // gives how fast the projected row moves per row of this image.
   std::vector<cv::Point2d> pixels;
   std::vector<int> columns;
-  for (int u = 0; u < width; ++u) {
+  for (int u = 0; u < width_; ++u) {
     if (!std::isfinite(own_rows[u])) continue;
     pixels.emplace_back(u, own_rows[u]);
     pixels.emplace_back(u, own_rows[u] + 1.0);
     columns.push_back(u);
   }
   const std::vector<Eigen::Vector3d> rays = own.RaysRobot(pixels);
+  const Eigen::Isometry3d robot_to_other = other.camera_to_robot().inverse();
   const double threshold = options_.support_factor * other_level;
   for (size_t i = 0; i < columns.size(); ++i) {
     const int u = columns[i];
-    const Eigen::Vector2d at = FloorPointInOther(own, rays[2 * i], other);
-    if (!at.allFinite() && std::isnan(at.x())) continue;  // above the horizon: no floor point, no range
+    if (!(rays[2 * i].z() < 0.0)) continue;  // at or above the horizon: no floor point, no range
+    const std::optional<Eigen::Vector2d> at = FloorPointInOther(own, rays[2 * i], other, robot_to_other);
     HeadVerdict& verdict = check.verdicts[u];
-    if (!at.allFinite() || !InsideImage(at, width, height)) {
+    if (!at || !InsideImage(*at, width_, height_)) {
       verdict = HeadVerdict::kUnseen;
       continue;
     }
-    const Eigen::Vector2d below = FloorPointInOther(own, rays[2 * i + 1], other);
-    const double rate = below.allFinite() ? std::abs(below.y() - at.y()) : 0.0;
+    const std::optional<Eigen::Vector2d> below =
+        rays[2 * i + 1].z() < 0.0 ? FloorPointInOther(own, rays[2 * i + 1], other, robot_to_other) : std::nullopt;
+    const double rate = below ? std::abs(below->y() - at->y()) : 0.0;
     const double tolerance =
         options_.sigmas * options_.row_noise_px * std::sqrt(1.0 + rate * rate) + options_.min_tolerance_px;
-    const int column = std::clamp(static_cast<int>(std::lround(at.x())), 0, width - 1);
+    const int column = std::clamp(static_cast<int>(std::lround(at->x())), 0, width_ - 1);
     const double other_row = other_rows[column];
-    if (std::isfinite(other_row) && std::abs(other_row - at.y()) <= tolerance) {
+    if (std::isfinite(other_row) && std::abs(other_row - at->y()) <= tolerance) {
       verdict = HeadVerdict::kAgreed;
     } else if (other_level > 0.0 &&
-               ColumnGradientMax(other_edges, column, at.y() - options_.support_window_px,
-                                 at.y() + options_.support_window_px) > threshold) {
+               ColumnGradientMax(other_edges, column, at->y() - options_.support_window_px,
+                                 at->y() + options_.support_window_px) > threshold) {
       verdict = HeadVerdict::kSupported;
     } else {
       verdict = HeadVerdict::kRejected;
@@ -148,12 +143,11 @@ HeadCheck HeadAgreementChecker::CheckHead(const HeadRays& own, const std::vector
 
 HeadAgreement HeadAgreementChecker::Check(const std::vector<double>& down_rows_px, const EdgeMap& down_edges,
                                           const std::vector<double>& up_rows_px, const EdgeMap& up_edges) const {
-  CheckColumnCount(down_rows_px, params_.width, "down_rows_px");
-  CheckColumnCount(up_rows_px, params_.width, "up_rows_px");
+  CheckColumnCount(down_rows_px, width_, "down_rows_px");
+  CheckColumnCount(up_rows_px, width_, "up_rows_px");
   for (const EdgeMap* e : {&down_edges, &up_edges}) {
-    if (e->dy.empty() || e->dy.cols != params_.width || e->dy.rows != params_.height) {
-      throw InputError("", "edges", "edge maps must be " + std::to_string(params_.width) + "x" +
-                                        std::to_string(params_.height));
+    if (e->dy.empty() || e->dy.cols != width_ || e->dy.rows != height_) {
+      throw InputError("", "edges", "edge maps must be " + std::to_string(width_) + "x" + std::to_string(height_));
     }
   }
   const double down_level = FloorGradientLevel(down_edges, down_rows_px, options_.support_quantile);

@@ -77,7 +77,8 @@ class HeadAgreementChecker {
                       const std::vector<double>& other_rows, const EdgeMap& other_edges,
                       double other_level) const;
 
-  RobotParams params_;
+  int width_;
+  int height_;
   HeadAgreementOptions options_;
   HeadRays down_;
   HeadRays up_;

@@ -162,6 +162,7 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
   std::vector<Eigen::Vector2d> map_points;  // hits of the stations mapped so far
   const Eigen::Vector2d camera_xy = CameraToRobot(params.down).translation().head<2>();
 
+  const double turn_window_rad = DegToRad(options.turn_window_deg);
   const bool reuse = cache && cache->impl().filled;
   Pose2D station_start;  // station 0 starts at the world origin
   for (size_t station_index = 0; station_index < stations.size(); ++station_index) {
@@ -219,10 +220,10 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
         RotationEstimate estimate = attempt.estimator.Estimate(is_down ? down[k] : up[k],
                                                                is_down ? down[next] : up[next], head_hints);
         // The closing pair is no commanded turn (a lost turn anywhere widens it): not checked.
-        if (estimate.ok && next != 0 && !PlausibleTurn(estimate.yaw_rad, commanded, DegToRad(options.turn_window_deg))) {
+        if (estimate.ok && next != 0 && !PlausibleTurn(estimate.yaw_rad, commanded, turn_window_rad)) {
           estimate.ok = false;
           estimate.reason = "measured " + Degrees(estimate.yaw_rad) + " deg, outside 0.." + Degrees(commanded) +
-                            " deg widened by " + Degrees(DegToRad(options.turn_window_deg)) + " deg";
+                            " deg widened by " + Degrees(turn_window_rad) + " deg";
         }
         if (s.rotation_source.empty() || estimate.ok) {
           s.rotation = estimate;
