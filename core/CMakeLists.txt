@@ -10,6 +10,7 @@ add_library(rovio_core
   edge_boundary.cc
   error.cc
   floor_segmentation.cc
+  free_space.cc
   head_agreement.cc
   json_fields.cc
   map_output.cc

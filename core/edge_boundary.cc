@@ -286,8 +286,10 @@ EdgeBoundary FindEdgeBoundary(const cv::Mat& image, const EdgeBoundaryOptions& o
   ValidateCutOff(options.ignore_bottom_rows, image.rows, "ignore_bottom_rows");
   EdgeBoundary result;
   result.edges = DetectEdges(image, options.edges);
-  result.row_px =
-      LowestContactRows(image, result.edges, options.ignore_bottom_rows, options.weak, options.edges.subpixel).row_px;
+  WeakEdgeRows contacts =
+      LowestContactRows(image, result.edges, options.ignore_bottom_rows, options.weak, options.edges.subpixel);
+  result.row_px = std::move(contacts.row_px);
+  result.floor_mask = std::move(contacts.floor_mask);
   return result;
 }
 

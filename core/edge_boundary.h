@@ -119,6 +119,9 @@ struct EdgeBoundaryOptions {
 struct EdgeBoundary {
   std::vector<double> row_px;  // per column, NaN where no edge
   EdgeMap edges;
+  // With weak edges: the floor model's mask at 1 / mask_scale (255 = floor),
+  // which also says how far each column sees floor; empty otherwise.
+  cv::Mat floor_mask;
 };
 
 EdgeBoundary FindEdgeBoundary(const cv::Mat& image, const EdgeBoundaryOptions& options = {});

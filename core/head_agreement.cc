@@ -94,10 +94,11 @@ HeadAgreementChecker::HeadAgreementChecker(const RobotParams& params, const Head
 
 HeadCheck HeadAgreementChecker::CheckHead(const HeadRays& own, const std::vector<double>& own_rows,
                                           const HeadRays& other, const std::vector<double>& other_rows,
-                                          const EdgeMap& other_edges, double other_level) const {
+                                          const EdgeMap* other_edges, double other_level, double row_noise_px) const {
   HeadCheck check;
   check.rows_px = own_rows;
   check.verdicts.assign(own_rows.size(), HeadVerdict::kNone);
+  check.other_columns.assign(own_rows.size(), -1);
   // Rays of each boundary pixel and of the pixel one row below: the second
   // gives how fast the projected row moves per row of this image.
   std::vector<cv::Point2d> pixels;
@@ -124,13 +125,14 @@ HeadCheck HeadAgreementChecker::CheckHead(const HeadRays& own, const std::vector
         rays[2 * i + 1].z() < 0.0 ? FloorPointInOther(own, rays[2 * i + 1], other, robot_to_other) : std::nullopt;
     const double rate = below ? std::abs(below->y() - at->y()) : 0.0;
     const double tolerance =
-        options_.sigmas * options_.row_noise_px * std::sqrt(1.0 + rate * rate) + options_.min_tolerance_px;
+        options_.sigmas * row_noise_px * std::sqrt(1.0 + rate * rate) + options_.min_tolerance_px;
     const int column = std::clamp(static_cast<int>(std::lround(at->x())), 0, width_ - 1);
+    check.other_columns[u] = column;
     const double other_row = other_rows[column];
     if (std::isfinite(other_row) && std::abs(other_row - at->y()) <= tolerance) {
       verdict = HeadVerdict::kAgreed;
-    } else if (other_level > 0.0 &&
-               ColumnGradientMax(other_edges, column, at->y() - options_.support_window_px,
+    } else if (other_edges && other_level > 0.0 &&
+               ColumnGradientMax(*other_edges, column, at->y() - options_.support_window_px,
                                  at->y() + options_.support_window_px) > threshold) {
       verdict = HeadVerdict::kSupported;
     } else {
@@ -153,10 +155,21 @@ HeadAgreement HeadAgreementChecker::Check(const std::vector<double>& down_rows_p
   const double down_level = FloorGradientLevel(down_edges, down_rows_px, options_.support_quantile);
   const double up_level = FloorGradientLevel(up_edges, up_rows_px, options_.support_quantile);
   HeadAgreement out;
-  out.down = CheckHead(down_, down_rows_px, up_, up_rows_px, up_edges, up_level);
-  out.up = CheckHead(up_, up_rows_px, down_, down_rows_px, down_edges, down_level);
+  out.down = CheckHead(down_, down_rows_px, up_, up_rows_px, &up_edges, up_level, options_.row_noise_px);
+  out.up = CheckHead(up_, up_rows_px, down_, down_rows_px, &down_edges, down_level, options_.row_noise_px);
   out.down.floor_gradient_level = down_level;
   out.up.floor_gradient_level = up_level;
+  return out;
+}
+
+HeadAgreement HeadAgreementChecker::CheckRows(const std::vector<double>& down_rows_px,
+                                              const std::vector<double>& up_rows_px, double row_noise_px) const {
+  CheckColumnCount(down_rows_px, width_, "down_rows_px");
+  CheckColumnCount(up_rows_px, width_, "up_rows_px");
+  CheckOption(std::isfinite(row_noise_px) && row_noise_px >= 0.0, "row_noise_px", row_noise_px, "must be >= 0");
+  HeadAgreement out;
+  out.down = CheckHead(down_, down_rows_px, up_, up_rows_px, nullptr, 0.0, row_noise_px);
+  out.up = CheckHead(up_, up_rows_px, down_, down_rows_px, nullptr, 0.0, row_noise_px);
   return out;
 }
 

@@ -51,6 +51,7 @@ const char* HeadVerdictName(HeadVerdict verdict);  // "none" / "agreed" / "suppo
 struct HeadCheck {
   std::vector<double> rows_px;        // the accepted rows: the input with rejected columns NaN
   std::vector<HeadVerdict> verdicts;  // per column (kNone where the input has no row)
+  std::vector<int> other_columns;     // per column: the other image's column of its floor point (-1: none)
   double floor_gradient_level = 0.0;  // the support threshold's reference, Sobel units of 8-bit grey
   int Count(HeadVerdict verdict) const;
 };
@@ -70,12 +71,18 @@ class HeadAgreementChecker {
   HeadAgreement Check(const std::vector<double>& down_rows_px, const EdgeMap& down_edges,
                       const std::vector<double>& up_rows_px, const EdgeMap& up_edges) const;
 
+  // The same check of any two sets of rows (e.g. where each head sees floor
+  // end) with their own row noise and no image to support a disagreeing row:
+  // every row is agreed, unseen or rejected.
+  HeadAgreement CheckRows(const std::vector<double>& down_rows_px, const std::vector<double>& up_rows_px,
+                          double row_noise_px) const;
+
   const HeadAgreementOptions& options() const { return options_; }
 
  private:
   HeadCheck CheckHead(const HeadRays& own, const std::vector<double>& own_rows, const HeadRays& other,
-                      const std::vector<double>& other_rows, const EdgeMap& other_edges,
-                      double other_level) const;
+                      const std::vector<double>& other_rows, const EdgeMap* other_edges, double other_level,
+                      double row_noise_px) const;
 
   int width_;
   int height_;

@@ -164,6 +164,8 @@ Json ScanJson(const MapResult& result, const MapperOptions& options) {
             {"head_check", options.head_check},
             {"weak_edges", options.weak_edges.enabled},
             {"turn_window_deg", options.turn_window_deg},
+            {"seen_floor", options.seen_floor.enabled},
+            {"free_margin_sigmas", options.free_margin_sigmas},
             {"cell_m", options.cell_m},
             {"max_range_m", options.max_range_m}}},
           {"stations", stations},

@@ -275,7 +275,7 @@ RayEnd OccupancyGrid::ClipRay(const Eigen::Vector2d& origin_xy, const RayEnd& ra
   const Eigen::Vector2d along = ray.end_xy - origin_xy;
   const double length_m = along.norm();
   if (length_m <= options_.max_range_m) return ray;
-  return RayEnd{origin_xy + along * (options_.max_range_m / length_m), false};
+  return RayEnd{origin_xy + along * (options_.max_range_m / length_m), false, ray.free_margin_m};
 }
 
 void OccupancyGrid::MarkMiss(const cv::Point& cell) {
@@ -317,11 +317,17 @@ void OccupancyGrid::InsertScan(const Eigen::Vector2d& origin_xy, const std::vect
   std::vector<int64_t> free_keys, hit_keys;
   for (const RayEnd& ray : clipped) {
     const cv::Point end_cell = geometry_.CellOf(ray.end_xy);
-    TraceCells(geometry_, origin_xy, ray.end_xy, [&](const CellCrossing& crossing) {
-      if (crossing.cell == end_cell) return false;
-      free_keys.push_back(CellKey(crossing.cell, cols));
-      return true;
-    });
+    const double length = (ray.end_xy - origin_xy).norm();
+    const double free_length = length - std::max(0.0, ray.free_margin_m);
+    if (free_length > 0.0) {
+      const Eigen::Vector2d free_end = origin_xy + (ray.end_xy - origin_xy) * (free_length / length);
+      const cv::Point free_end_cell = geometry_.CellOf(free_end);
+      TraceCells(geometry_, origin_xy, free_end, [&](const CellCrossing& crossing) {
+        if (crossing.cell == end_cell || crossing.cell == free_end_cell) return false;
+        free_keys.push_back(CellKey(crossing.cell, cols));
+        return true;
+      });
+    }
     if (ray.hit) hit_keys.push_back(CellKey(end_cell, cols));
   }
 

@@ -89,6 +89,9 @@ struct OccupancyGridOptions {
 struct RayEnd {
   Eigen::Vector2d end_xy;
   bool hit = true;
+  // The cells it clears stop this far short of the end (a range's expected
+  // error: an overshooting range must not clear the obstacle's own cells).
+  double free_margin_m = 0.0;
 };
 
 class OccupancyGrid {
@@ -107,7 +110,8 @@ class OccupancyGrid {
 
   // One ray from the sensor at `origin_xy` to `end_xy` (world frame, metres).
   // The cells from the origin's up to, not including, the end point's are seen
-  // free; with `hit` the end cell is seen occupied. See the class comment for
+  // free (with a RayEnd's free_margin_m, those up to the point that far short
+  // of the end); with `hit` the end cell is seen occupied. See the class comment for
   // what that does in each mode, and max_range_m for long rays.
   void InsertRay(const Eigen::Vector2d& origin_xy, const Eigen::Vector2d& end_xy, bool hit);
   // All rays of one scan from one origin. kLogOdds updates each cell at most

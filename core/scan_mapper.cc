@@ -48,22 +48,41 @@ Pose2D Compose(const Eigen::Isometry2d& correction, const Pose2D& pose) {
 }
 
 // Rays of one observation for a robot at `pose`, in the world frame.
+// How far short of a range its ray stops clearing: free_margin_sigmas times
+// the larger of the range's pixel-noise sigma and its method's expected error.
+double FreeMarginM(const ColumnRanges& c, size_t u, const RangingSection& ranging, const MapperOptions& options) {
+  if (!(options.free_margin_sigmas > 0.0)) return 0.0;
+  double sigma = u < c.sigma_m.size() && std::isfinite(c.sigma_m[u]) ? c.sigma_m[u] : 0.0;
+  if (const ErrorTable* table = ranging.ExpectedError(c.method)) {
+    const double expected = table->SigmaM(c.range_m[u]);
+    if (std::isfinite(expected)) sigma = std::max(sigma, expected);
+  }
+  return options.free_margin_sigmas * sigma;
+}
+
 std::vector<RayEnd> RaysOf(const StepPerception::Observation& observation, const Pose2D& pose,
-                           const MapperOptions& options) {
+                           const RangingSection& ranging, const MapperOptions& options) {
   const Eigen::Isometry2d T = Eigen::Translation2d(pose.x_m, pose.y_m) * Eigen::Rotation2Dd(pose.yaw_rad);
   std::vector<RayEnd> rays;
+  const auto add_columns = [&](const ColumnRanges& c, bool hit) {
+    for (size_t u = 0; u < c.range_m.size(); u += std::max(1, options.column_step)) {
+      if (!std::isfinite(c.range_m[u])) continue;
+      rays.push_back({T * RangePointXY(c.origin_xy_m, c.range_m[u], c.bearing_rad[u]), hit,
+                      FreeMarginM(c, u, ranging, options)});
+    }
+  };
   if (options.points == MapPoints::kSegments) {
     const FusedSegments& f = observation.fused;
     for (size_t i = 0; i < f.range_m.size(); ++i) {
-      if (std::isfinite(f.range_m[i])) rays.push_back({T * RangePointXY(f.origin_xy_m, f.range_m[i], f.bearing_rad[i]), true});
+      if (!std::isfinite(f.range_m[i])) continue;
+      const double sigma = i < f.sigma_m.size() && std::isfinite(f.sigma_m[i]) ? f.sigma_m[i] : 0.0;
+      rays.push_back({T * RangePointXY(f.origin_xy_m, f.range_m[i], f.bearing_rad[i]), true,
+                      std::max(0.0, options.free_margin_sigmas) * sigma});
     }
-    return rays;
+  } else {
+    for (const ColumnRanges& c : observation.columns) add_columns(c, true);
   }
-  for (const ColumnRanges& c : observation.columns) {
-    for (size_t u = 0; u < c.range_m.size(); u += std::max(1, options.column_step)) {
-      if (std::isfinite(c.range_m[u])) rays.push_back({T * RangePointXY(c.origin_xy_m, c.range_m[u], c.bearing_rad[u]), true});
-    }
-  }
+  for (const ColumnRanges& c : observation.seen_floor) add_columns(c, false);
   return rays;
 }
 
@@ -277,9 +296,8 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
       for (int k = 0; k < n; ++k) {
         const Pose2D pose = step_pose(k);
         const Eigen::Vector2d origin = Eigen::Vector2d(pose.x_m, pose.y_m) + Eigen::Rotation2Dd(pose.yaw_rad) * camera_xy;
-        for (const Eigen::Vector2d& p : HitPoints(RaysOf(observations[k], pose, options), origin, options.max_range_m)) {
-          source.push_back(p);
-        }
+        const std::vector<RayEnd> rays = RaysOf(observations[k], pose, perception.ranger().ranging(), options);
+        for (const Eigen::Vector2d& p : HitPoints(rays, origin, options.max_range_m)) source.push_back(p);
       }
       // Thinned to a quarter of the grid's cell: dense enough for its accuracy.
       const double thin_m = 0.25 * options.cell_m;
@@ -294,7 +312,7 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
       s.pose = step_pose(k);
       s.segments = observations[k].fused;
       s.origin_world = Eigen::Vector2d(s.pose.x_m, s.pose.y_m) + Eigen::Rotation2Dd(s.pose.yaw_rad) * camera_xy;
-      s.rays = RaysOf(observations[k], s.pose, options);
+      s.rays = RaysOf(observations[k], s.pose, perception.ranger().ranging(), options);
       {
         const ScopedStageTimer timer(&result.timing, "grid");
         result.grid.InsertScan(s.origin_world, s.rays);

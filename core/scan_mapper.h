@@ -17,6 +17,7 @@
 #include "core/dataset.h"
 #include "core/edge_boundary.h"
 #include "core/floor_segmentation.h"
+#include "core/free_space.h"
 #include "core/head_agreement.h"
 #include "core/occupancy_grid.h"
 #include "core/ranging.h"
@@ -83,7 +84,15 @@ struct MapperOptions {
   // pipelines, every boundary taken as it is.
   bool head_check = true;
   HeadAgreementOptions head_agreement;  // row_noise_px is replaced by the ranger's
+  // Edges with head_check and weak_edges: a column where no boundary was found
+  // clears as far as both heads see floor (core/free_space.h); disabled: it
+  // clears nothing.
+  SeenFloorOptions seen_floor;
   double max_range_m = 2.5;         // ranges beyond are rays that only clear
+  // A range clears the floor only up to this many of its standard deviations
+  // short of it (the larger of its pixel-noise sigma and its method's expected
+  // error): an overshooting range must not clear the obstacle's own cells.
+  double free_margin_sigmas = 2.0;
   FloorSegmentationOptions floor = RobustFloorSegmentation();  // ObstacleMethod::kFloor
   ColumnRangerOptions ranging;      // bearing mode, stereo matching, row noise
   OccupancyGridOptions grid;

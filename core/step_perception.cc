@@ -5,6 +5,8 @@
 #include <limits>
 #include <optional>
 
+#include "core/free_space.h"
+
 namespace rovio {
 namespace {
 
@@ -63,15 +65,20 @@ StepPerception::StepPerception(const RobotParams& params, const std::string& par
 
 StepPerception::Observation StepPerception::Observe(const cv::Mat& down, const cv::Mat& up,
                                                     StageTimes* timing) const {
-  std::vector<double> rows_down, rows_up, stereo_down, stereo_up;
+  std::vector<double> rows_down, rows_up, stereo_down, stereo_up, seen_down, seen_up;
   std::optional<ScopedStageTimer> obstacles_timer(std::in_place, timing, "obstacles");
   Observation out;
   if (options_.obstacles == ObstacleMethod::kEdges) {
     EdgeMap down_map, up_map;
+    cv::Mat down_floor, up_floor;  // the weak-edge search's floor masks
     if (Uses(methods_, methods_.stereo)) {
       StereoEdgeMatch match = MatchStereoEdges(up, down, stereo_);
-      rows_down = LowestContactRows(down, match.down_edges, options_.false_edge_rows, options_.weak_edges, true).row_px;
-      rows_up = LowestContactRows(up, match.up_edges, 0, options_.weak_edges, stereo_.edges.subpixel).row_px;
+      WeakEdgeRows d = LowestContactRows(down, match.down_edges, options_.false_edge_rows, options_.weak_edges, true);
+      WeakEdgeRows u = LowestContactRows(up, match.up_edges, 0, options_.weak_edges, stereo_.edges.subpixel);
+      rows_down = std::move(d.row_px);
+      rows_up = std::move(u.row_px);
+      down_floor = std::move(d.floor_mask);
+      up_floor = std::move(u.floor_mask);
       // The paper's pair: the up image's lowest edge and its match below it.
       stereo_down = std::move(match.row_down_px);
       stereo_up = std::move(match.row_up_px);
@@ -84,6 +91,8 @@ StepPerception::Observation StepPerception::Observe(const cv::Mat& down, const c
       rows_up = std::move(u.row_px);
       down_map = std::move(d.edges);
       up_map = std::move(u.edges);
+      down_floor = std::move(d.floor_mask);
+      up_floor = std::move(u.floor_mask);
     }
     if (options_.head_check) {
       out.head_check = head_checker_.Check(rows_down, down_map, rows_up, up_map);
@@ -100,6 +109,10 @@ StepPerception::Observation StepPerception::Observe(const cv::Mat& down, const c
         }
         stereo_up = rows_up;
       }
+      const SeenFloor seen = FindSeenFloor(head_checker_, out.head_check, down_floor, up_floor,
+                                           options_.weak_edges.mask_scale, options_.seen_floor);
+      seen_down = seen.down_rows_px;
+      seen_up = seen.up_rows_px;
     }
   } else {
     rows_down = SegmentFloor(down, floor_).row_px;
@@ -115,6 +128,12 @@ StepPerception::Observation StepPerception::Observe(const cv::Mat& down, const c
     ColumnRanges columns = ranger_.Range(method, stereo ? stereo_down : rows_down, stereo ? stereo_up : rows_up);
     segments.push_back(SegmentColumns(columns, layout_));
     out.columns.push_back(std::move(columns));
+  }
+  // Columns without a boundary clear as far as both heads see floor, each from its own head.
+  if (!seen_down.empty()) {
+    for (RangingMethod method : {RangingMethod::kFlatFloorDown, RangingMethod::kFlatFloorUp}) {
+      out.seen_floor.push_back(ranger_.Range(method, seen_down, seen_up));
+    }
   }
   if (options_.fusion == FusionRule::kPaper) {
     out.fused = FusePaperRule(segments[0], segments[1], segments[2], ranger_.ranging());

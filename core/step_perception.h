@@ -49,6 +49,10 @@ class StepPerception {
     // Edges with head_check: what the check said of each head's columns (the
     // rows above are the accepted ones); empty otherwise.
     HeadAgreement head_check;
+    // Edges with head_check: columns without a boundary, ranged (flat floor,
+    // down head then up head) as far as both heads see floor there
+    // (core/free_space.h); rays that only clear. Empty otherwise.
+    std::vector<ColumnRanges> seen_floor;
   };
 
   // `timing` (may be null) gets "obstacles" and "ranging".

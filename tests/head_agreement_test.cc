@@ -1,8 +1,5 @@
-// Head agreement (core/head_agreement.h) on boundaries worked out by hand: a
-// wall square ahead at forward distance X is seen, by an undistorted camera
-// with no roll or yaw, in every column at the row
-//   v = cy + fy tan(atan((h - z) / d) - pitch),  d = X - forward offset,
-// for a point at height z on it (z = 0: its base).
+// Head agreement (core/head_agreement.h) on boundaries worked out by hand
+// (tests/two_heads_util.h: the row of a point on a wall square ahead).
 
 #include <gtest/gtest.h>
 
@@ -10,26 +7,12 @@
 #include <vector>
 
 #include "core/head_agreement.h"
+#include "tests/two_heads_util.h"
 
 namespace rovio {
 namespace {
 
-constexpr double kDegree = 3.14159265358979323846 / 180.0;
-
-RobotParams TwoHeads() {
-  RobotParams p;
-  p.robot = "test";
-  p.camera = {700.0, 700.0, 319.5, 239.5, {}};
-  p.down = {0.09, 9.0, 0.04, 0.0, 0.0, 0.0};
-  p.up = {0.15, 5.5, 0.055, 0.0, 0.0, 0.0};
-  p.hfov_deg = 49.0;
-  return p;
-}
-
-double RowOf(const RobotParams& p, const HeadPose& head, double wall_x_m, double z_m) {
-  const double d = wall_x_m - head.forward_m;
-  return p.camera.cy + p.camera.fy * std::tan(std::atan((head.height_m - z_m) / d) - head.pitch_deg * kDegree);
-}
+constexpr double kDegree = kTwoHeadsDegree;
 
 // An edge map with no gradient except |d/dv| = `magnitude` (Sobel units) on
 // the rows nearest `rows` (all columns), and a faint floor texture below.

@@ -242,6 +242,28 @@ TEST(LogOddsTest, NoHitRaysClearUpToTheMaximumRange) {
   EXPECT_TRUE(grid.OccupiedCentres().empty());
 }
 
+TEST(LogOddsTest, FreeMarginStopsClearingShortOfTheEnd) {
+  OccupancyGrid grid(kCell);
+  const Eigen::Vector2d origin = Centre(0, 0);
+  // A hit at the centre of cell 10 (x = 1.3125) with a 0.5 m margin: clearing
+  // stops at x = 0.8125, in cell 6, which is left alone like an end cell.
+  grid.InsertScan(origin, {RayEnd{Centre(10, 0), true, 0.5}});
+  for (int col = 0; col <= 5; ++col) EXPECT_EQ(grid.StateAt(Centre(col, 0)), CellState::kFree) << col;
+  for (int col = 6; col <= 9; ++col) EXPECT_EQ(grid.StateAt(Centre(col, 0)), CellState::kUnknown) << col;
+  EXPECT_EQ(grid.StateAt(Centre(10, 0)), CellState::kOccupied);
+  // A margin longer than the ray clears nothing but still marks the hit.
+  grid.InsertScan(origin, {RayEnd{Centre(0, 3), true, 1.0}});
+  for (int row = 1; row <= 2; ++row) EXPECT_EQ(grid.StateAt(Centre(0, row)), CellState::kUnknown) << row;
+  EXPECT_EQ(grid.StateAt(Centre(0, 3)), CellState::kOccupied);
+  // Clipped at the maximum range, a ray keeps its margin.
+  OccupancyGridOptions options;
+  options.max_range_m = 1.0;  // cut at x = 1.0625, then 0.25 m short: x = 0.8125, cell 6 again
+  OccupancyGrid clipped(kCell, options);
+  clipped.InsertScan(origin, {RayEnd{Centre(0, -40), false, 0.25}, RayEnd{Centre(40, 0), false, 0.25}});
+  for (int col = 0; col <= 5; ++col) EXPECT_EQ(clipped.StateAt(Centre(col, 0)), CellState::kFree) << col;
+  EXPECT_EQ(clipped.StateAt(Centre(6, 0)), CellState::kUnknown);
+}
+
 TEST(OccupancyGridTest, GrowingKeepsTheLatticeAndTheData) {
   OccupancyGridOptions options;
   options.grow_margin_cells = 0;
