@@ -13,6 +13,7 @@ add_library(rovio_core
   free_space.cc
   head_agreement.cc
   json_fields.cc
+  lost_turn.cc
   map_output.cc
   navigation.cc
   occupancy_grid.cc

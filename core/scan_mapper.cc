@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <optional>
 #include <sstream>
 
 #include "core/edge_boundary.h"
 #include "core/floor_segmentation.h"
+#include "core/lost_turn.h"
 #include "core/ranging.h"
 #include "core/scan_poses.h"
 #include "core/scan_set.h"
@@ -47,7 +49,6 @@ Pose2D Compose(const Eigen::Isometry2d& correction, const Pose2D& pose) {
   return {xy.x(), xy.y(), pose.yaw_rad + turn};
 }
 
-// Rays of one observation for a robot at `pose`, in the world frame.
 // How far short of a range its ray stops clearing: free_margin_sigmas times
 // the larger of the range's pixel-noise sigma and its method's expected error.
 double FreeMarginM(const ColumnRanges& c, size_t u, const RangingSection& ranging, const MapperOptions& options) {
@@ -60,15 +61,43 @@ double FreeMarginM(const ColumnRanges& c, size_t u, const RangingSection& rangin
   return options.free_margin_sigmas * sigma;
 }
 
+// Per column: how far the floor is seen free in that direction, the nearest
+// range (less its margin) of any method within `window` columns. All ranges
+// are measured from the down camera, and a head's columns keep their bearing
+// to within a column or two. The up head sees over a low obstacle (a cone's
+// base plate) to the wall behind it; the floor behind the plate is no free
+// space for a robot on the floor.
+std::vector<double> FreeReachM(const std::vector<ColumnRanges>& columns, int window, const RangingSection& ranging,
+                               const MapperOptions& options) {
+  if (columns.empty()) return {};
+  const int width = static_cast<int>(columns.front().range_m.size());
+  std::vector<double> nearest(width, std::numeric_limits<double>::infinity());
+  for (const ColumnRanges& c : columns) {
+    for (int u = 0; u < width; ++u) {
+      if (std::isfinite(c.range_m[u])) nearest[u] = std::min(nearest[u], c.range_m[u] - FreeMarginM(c, u, ranging, options));
+    }
+  }
+  std::vector<double> reach(width);
+  for (int u = 0; u < width; ++u) {
+    const int lo = std::max(0, u - window), hi = std::min(width - 1, u + window);
+    reach[u] = *std::min_element(nearest.begin() + lo, nearest.begin() + hi + 1);
+  }
+  return reach;
+}
+
+// Rays of one observation for a robot at `pose`, in the world frame.
 std::vector<RayEnd> RaysOf(const StepPerception::Observation& observation, const Pose2D& pose,
                            const RangingSection& ranging, const MapperOptions& options) {
   const Eigen::Isometry2d T = Eigen::Translation2d(pose.x_m, pose.y_m) * Eigen::Rotation2Dd(pose.yaw_rad);
+  const int step = std::max(1, options.column_step);
+  const std::vector<double> reach = FreeReachM(observation.columns, 3 * step, ranging, options);
   std::vector<RayEnd> rays;
   const auto add_columns = [&](const ColumnRanges& c, bool hit) {
-    for (size_t u = 0; u < c.range_m.size(); u += std::max(1, options.column_step)) {
+    for (size_t u = 0; u < c.range_m.size(); u += step) {
       if (!std::isfinite(c.range_m[u])) continue;
-      rays.push_back({T * RangePointXY(c.origin_xy_m, c.range_m[u], c.bearing_rad[u]), hit,
-                      FreeMarginM(c, u, ranging, options)});
+      double margin = FreeMarginM(c, u, ranging, options);
+      if (u < reach.size()) margin = std::max(margin, c.range_m[u] - reach[u]);
+      rays.push_back({T * RangePointXY(c.origin_xy_m, c.range_m[u], c.bearing_rad[u]), hit, margin});
     }
   };
   if (options.points == MapPoints::kSegments) {
@@ -229,6 +258,15 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
         continue;
       }
       const ScopedStageTimer rotation_timer(&result.timing, "rotation");
+      // A lost turn: both heads' views unchanged (core/lost_turn.h).
+      if (ViewUnchanged(down[k], down[next], options.lost_turn) && ViewUnchanged(up[k], up[next], options.lost_turn)) {
+        s.rotation.ok = true;
+        s.rotation.yaw_rad = 0.0;
+        s.rotation_source = "vision unchanged view";
+        s.turn_used_rad = 0.0;
+        turns[k] = {0.0, std::pow(DegToRad(0.1), 2)};
+        continue;
+      }
       RotationHints hints;
       hints.predicted_yaw_rad = commanded;
       for (const Attempt& attempt : estimators) {

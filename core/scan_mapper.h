@@ -19,6 +19,7 @@
 #include "core/floor_segmentation.h"
 #include "core/free_space.h"
 #include "core/head_agreement.h"
+#include "core/lost_turn.h"
 #include "core/occupancy_grid.h"
 #include "core/ranging.h"
 #include "core/robot_params.h"
@@ -60,6 +61,9 @@ struct MapperOptions {
   // plain wall aliases to such turns; an implausible reading goes on to the
   // next estimator. +infinity: no check.
   double turn_window_deg = 8.0;
+  // A pair whose views did not change (both heads) is a lost turn, measured
+  // as 0 before any estimator runs (core/lost_turn.h); enabled = false: off.
+  LostTurnOptions lost_turn;
   bool oracle = false;              // poses from pose_truth (evaluation only)
   bool scan_matching = true;
   int false_edge_rows = 0;          // down head: edges in this many bottom rows are carpet
@@ -116,7 +120,7 @@ struct StepResult {
   Pose2D pose;                       // robot pose used for this step's rays
   std::optional<FramePose> truth;    // pose_truth when the dataset has it
   RotationEstimate rotation;         // from this step's image to the next one's
-  std::string rotation_source;       // "vision down", "vision up", "commanded", "oracle"
+  std::string rotation_source;       // "vision down orb", ..., "vision unchanged view" (a lost turn), "commanded"
   // The turn to the next step's image that the loop correction was given: the
   // measured one, or the command when nothing was measured (radians).
   double turn_used_rad = std::numeric_limits<double>::quiet_NaN();

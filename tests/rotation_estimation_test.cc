@@ -17,6 +17,7 @@
 #include <tuple>
 #include <vector>
 
+#include "core/lost_turn.h"
 #include "core/rotation_estimation.h"
 #include "datasets/renderer.h"
 #include "datasets/scene.h"
@@ -419,6 +420,51 @@ TEST(RotationInputTest, MethodNamesRoundTrip) {
   const InputError e = ThrowsInputError([] { ParseRotationMethod("surf", "f.json", "rotation.method"); });
   EXPECT_EQ(e.file(), "f.json");
   EXPECT_EQ(e.field(), "rotation.method");
+}
+
+// A lost turn (core/lost_turn.h): two images of one pose, with independent
+// sensor noise and JPEG, against images a turn apart. Headings 0 and 60 are
+// textured, 180 a nearly plain wall and foam board.
+TEST(LostTurnTest, SamePoseWithOtherSensorNoiseIsAnUnchangedView) {
+  const RobotParams robot = LoadRobot("rovio-a");
+  for (double yaw : {0.0, 60.0, 180.0}) {
+    for (Head head : {Head::kDown, Head::kUp}) {
+      const cv::Mat& a = LabFrames::Get().Frame(robot, head, yaw, true, 1).image;
+      const cv::Mat& b = LabFrames::Get().Frame(robot, head, yaw, true, 2).image;
+      EXPECT_GE(TextureCorrelation(a, b), 0.9) << yaw << " " << HeadName(head);
+      EXPECT_TRUE(ViewUnchanged(a, b)) << yaw;
+    }
+  }
+}
+
+TEST(LostTurnTest, ATurnOfTwoDegreesOrMoreChangesTheView) {
+  const RobotParams robot = LoadRobot("rovio-a");
+  for (double yaw : {0.0, 60.0, 180.0}) {
+    for (double turn : {2.0, 20.0, -15.0}) {
+      const cv::Mat& a = LabFrames::Get().Frame(robot, Head::kDown, yaw, true, 1).image;
+      const cv::Mat& b = LabFrames::Get().Frame(robot, Head::kDown, yaw + turn, true, 2).image;
+      EXPECT_LT(TextureCorrelation(a, b), 0.85) << yaw << " + " << turn;
+      EXPECT_FALSE(ViewUnchanged(a, b)) << yaw << " + " << turn;
+    }
+  }
+  // A blank pair has no texture to compare: not an unchanged view.
+  const cv::Mat grey(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
+  EXPECT_DOUBLE_EQ(TextureCorrelation(grey, grey), 0.0);
+  EXPECT_FALSE(ViewUnchanged(grey, grey));
+}
+
+TEST(LostTurnTest, BadInputIsAnInputError) {
+  const cv::Mat a(480, 640, CV_8UC3, cv::Scalar(0, 0, 0)), b(240, 320, CV_8UC3, cv::Scalar(0, 0, 0));
+  EXPECT_THROW(TextureCorrelation(a, b), InputError);
+  EXPECT_THROW(TextureCorrelation(cv::Mat(), a), InputError);
+  LostTurnOptions options;
+  options.min_correlation = 1.5;
+  try {
+    TextureCorrelation(a, a, options);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "lost_turn.min_correlation");
+  }
 }
 
 }  // namespace
