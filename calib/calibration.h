@@ -32,6 +32,7 @@
 #include "core/json_fields.h"
 #include "core/ranging.h"
 #include "core/robot_params.h"
+#include "core/scan_mapper.h"
 #include "reports/gnuplot.h"
 
 namespace rovio {
@@ -48,14 +49,11 @@ struct CalibrationOptions {
   bool use_chessboard = true;   // false: --no-chessboard (focal length from the floor fit)
   std::string points_csv;       // non-empty: hand-recorded points instead of the frames' base rows
   std::optional<double> hfov_deg;  // user-given field of view
-  // The base rows come from core's edge finder as the runtime mapper runs it:
-  // on each pixel's strongest colour channel, which also sees a cardboard box's
-  // base on the carpet, a step the grey image (the paper's) hardly shows.
-  BaseRowOptions base_rows = [] {
-    BaseRowOptions o;
-    o.edges.edges.channels = EdgeChannels::kLargestChannel;
-    return o;
-  }();
+  // The base rows come from core's edge finder as the runtime mapper runs it
+  // (MapperBaseRowOptions): on each pixel's strongest colour channel, and only
+  // edges with something other than floor above them (a tiled floor's grout
+  // lines in front of the obstacle are no base).
+  BaseRowOptions base_rows = MapperBaseRowOptions();
   CurveFitOptions curve = [] {
     CurveFitOptions o;
     o.loss = RobustLoss::kHuber;  // against mis-detected edges; automatic scale

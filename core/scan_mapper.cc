@@ -152,6 +152,14 @@ void AddSightings(const TargetFinder& finder, const cv::Mat& image, Head head, c
 
 }  // namespace
 
+BaseRowOptions MapperBaseRowOptions() {
+  const MapperOptions mapper;
+  BaseRowOptions o;
+  o.edges.edges = mapper.edges;
+  o.edges.weak = mapper.weak_edges;
+  return o;
+}
+
 struct ScanPerceptionCache::Impl {
   bool filled = false;
   // Per station (in scan order), per step.

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "core/base_row_extraction.h"
 #include "core/dataset.h"
 #include "core/edge_boundary.h"
 #include "core/floor_segmentation.h"
@@ -113,6 +114,11 @@ struct MapperOptions {
   int target_min_sightings = 3;
   std::function<void(const std::string&)> progress;  // one line per station; may be empty
 };
+
+// Calibration base rows found with the mapper's default edge finder (its
+// channels and weak-contact options): calibrate and evaluate measure the edges
+// the mapper will range.
+BaseRowOptions MapperBaseRowOptions();
 
 struct StepResult {
   int station = 0;

@@ -84,8 +84,7 @@ void RangeCalibrationFrames(const Dataset& dataset, const RobotParams& params, c
   out.calibration_frames = static_cast<int>(frames.size());
   if (frames.empty()) return;
   Say(options, "evaluate: ranging " + std::to_string(frames.size()) + " calibration frames");
-  BaseRowOptions base_options;
-  base_options.edges.edges.channels = EdgeChannels::kLargestChannel;  // as the mapper and calibrate
+  const BaseRowOptions base_options = MapperBaseRowOptions();  // as the mapper and calibrate
   const std::vector<BaseRow> rows =
       ExtractCalibrationBaseRows(dataset, params.width, params.height, params.camera.cx, base_options);
   struct Placement {
