@@ -5,9 +5,9 @@
 // world's true footprints (the scene truth). The goals are issue 10's: mean
 // distance of occupied cells to a footprint <= 5 cm, <= 2 % of them more than
 // 20 cm off, >= 90 % of the floor-standing obstacles within 1.5 m of a station
-// mapped. The fourth goal, <= 1 % of free cells behind a wall or inside an
-// obstacle, is not met yet (1.3-2.4 % on these worlds, docs/mapper.md): held
-// here at 3 % so that it cannot get worse unnoticed.
+// mapped, <= 1 % of the free cells behind a wall or inside an obstacle (false
+// free). The tiled floor's grout lines once passed for obstacle bases in
+// calibration (20 cm map error).
 
 #include <gtest/gtest.h>
 
@@ -60,11 +60,12 @@ TEST_P(MapRobustnessTest, CalibratedMapMeetsTheGoals) {
   EXPECT_GE(precision_20cm, 0.98) << "more than 2 % of the occupied cells are over 20 cm from a footprint";
   EXPECT_GE(m.obstacles_mapped_fraction, 0.9) << m.obstacles_mapped << " of " << m.obstacles_near;
   ASSERT_TRUE(m.false_free.has_value());
-  EXPECT_LE(m.false_free->fraction, 0.03) << m.false_free->false_free_cells << " of " << m.false_free->free_cells;
+  EXPECT_LE(m.false_free->fraction, 0.01) << m.false_free->false_free_cells << " of " << m.false_free->free_cells;
 }
 
 INSTANTIATE_TEST_SUITE_P(Worlds, MapRobustnessTest,
-                         ::testing::Values(Case{"lab", "rovio-a"}, Case{"baseboard-dark", "rovio-b"}),
+                         ::testing::Values(Case{"lab", "rovio-a"}, Case{"baseboard-dark", "rovio-b"},
+                                           Case{"tiles", "rovio-a"}),
                          [](const ::testing::TestParamInfo<Case>& info) {
                            std::string name = info.param.world + "_" + info.param.robot;
                            for (char& ch : name) {

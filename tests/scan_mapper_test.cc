@@ -348,6 +348,33 @@ TEST(ScanMatchingTest, SecondStationFoundAfterALostTurnAndAFarOffMove) {
   EXPECT_NEAR(std::remainder(RadToDeg(second.pose.yaw_rad) - truth.yaw_deg, 360.0), 0.0, 2.0);
 }
 
+// A lost turn (the robot did not move between two images) is measured as 0
+// from the unchanged views, and no real turn is taken for one: checked against
+// pose_truth on the seed whose first station loses a turn.
+TEST(LostTurnScanTest, EveryLostTurnAndOnlyThoseSeenAsAnUnchangedView) {
+  SynthOptions synth;
+  synth.sets = {"scan"};
+  synth.clean = true;
+  synth.seed = 2;
+  const Dataset dataset = LoadDataset(CachedDataset("lab-scan-clean-seed2", synth));
+  const std::string params = dataset.PathOf(*dataset.truth_params);
+  const MapResult result = MapScan(dataset, LoadRobotParams(params), params, MapperOptions{});
+  int lost = 0;
+  for (size_t i = 0; i + 1 < result.steps.size(); ++i) {
+    const StepResult& s = result.steps[i];
+    const StepResult& next = result.steps[i + 1];
+    if (next.station != s.station) continue;  // the closing pair
+    const double true_turn_deg = std::remainder(next.truth->yaw_deg - s.truth->yaw_deg, 360.0);
+    const bool was_lost = std::abs(true_turn_deg) < 0.5;
+    lost += was_lost;
+    EXPECT_EQ(s.rotation_source == "vision unchanged view", was_lost)
+        << "station " << s.station << " step " << s.step << ": true turn " << true_turn_deg << " deg, source "
+        << s.rotation_source;
+    if (was_lost) EXPECT_EQ(s.turn_used_rad, 0.0);
+  }
+  EXPECT_GE(lost, 1) << "the case this test is for";
+}
+
 // The arena (the first paper's cones and tags): colours trained with
 // `rovio train-colors` on the dataset's colors frames, then the scan mapped;
 // every map target must lie on a true landmark of its class.
