@@ -21,6 +21,10 @@ find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 # The workbench's fitting and training modules only: core/ and rovio-mapper use neither.
 find_package(Ceres 2.0 REQUIRED)
+# The robot module's HTTP (robot/ only). Debian's libcpp-httplib-dev ships a
+# compiled library with a pkg-config file and no CMake package.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_path(LIBSVM_INCLUDE_DIR svm.h PATH_SUFFIXES libsvm REQUIRED)
 find_library(LIBSVM_LIBRARY svm REQUIRED)
 add_library(libsvm::libsvm UNKNOWN IMPORTED)
@@ -38,6 +42,7 @@ add_subdirectory(eval)
 add_subdirectory(calib)
 add_subdirectory(classify)
 add_subdirectory(reports)
+add_subdirectory(robot)
 add_subdirectory(apps)
 
 if(ROVIO_BUILD_TESTS)

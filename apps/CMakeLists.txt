@@ -11,6 +11,9 @@ target_link_libraries(rovio PRIVATE rovio::classify)
 # Accuracy reports (eval/, reports/): evaluate, report compare; run.json's hashes (OpenSSL).
 target_sources(rovio PRIVATE evaluate_command.cc report_command.cc provenance.cc)
 target_link_libraries(rovio PRIVATE rovio::eval rovio::reports OpenSSL::Crypto)
+# The simulated Rovio (robot/): sim-server.
+target_sources(rovio PRIVATE sim_server_command.cc)
+target_link_libraries(rovio PRIVATE rovio::robot)
 
 # The lean runtime mapper: rovio::core, and rovio::eval for scan.json's metrics
 # against scene_truth (both OpenCV, Eigen and nlohmann-json only).

@@ -11,6 +11,7 @@
 #include "apps/intrinsics_command.h"
 #include "apps/provenance.h"
 #include "apps/report_command.h"
+#include "apps/sim_server_command.h"
 #include "apps/synth_command.h"
 #include "apps/train_colors_command.h"
 #include "core/error.h"
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   rovio::RegisterClassifyCommand(app);
   rovio::RegisterEvaluateCommand(app);
   rovio::RegisterReportCommand(app);
+  rovio::RegisterSimServerCommand(app);
   rovio::RememberCommandLine(argc, argv);
   try {
     app.parse(argc, argv);

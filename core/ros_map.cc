@@ -13,6 +13,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/text_format.h"
 
 namespace rovio {
 namespace {
@@ -28,13 +29,6 @@ std::string FormatNumber(double value) {
   char buffer[64];
   const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
   return std::string(buffer, result.ptr);
-}
-
-std::string Trim(const std::string& text) {
-  const size_t first = text.find_first_not_of(" \t\r");
-  if (first == std::string::npos) return "";
-  const size_t last = text.find_last_not_of(" \t\r");
-  return text.substr(first, last - first + 1);
 }
 
 // The line without a '#' comment (a '#' inside quotes is kept).
@@ -84,18 +78,18 @@ class FlatYaml {
     int number = 0;
     while (std::getline(lines, raw)) {
       ++number;
-      const std::string line = Trim(StripComment(raw));
+      const std::string line = TrimSpace(StripComment(raw));
       if (line.empty() || line == "---" || line == "...") continue;
       const size_t colon = line.find(':');
       if (colon == std::string::npos || colon == 0) {
         throw InputError(file_, "line " + std::to_string(number), "expected \"key: value\", found \"" + line + "\"");
       }
-      const std::string key = Trim(line.substr(0, colon));
+      const std::string key = TrimSpace(line.substr(0, colon));
       if (!kYamlKeys.count(key)) {
         throw InputError(file_, key,
                          "unknown key (expected image|resolution|origin|occupied_thresh|free_thresh|negate|mode)");
       }
-      const auto [it, inserted] = entries_.emplace(key, YamlEntry{Trim(line.substr(colon + 1)), number});
+      const auto [it, inserted] = entries_.emplace(key, YamlEntry{TrimSpace(line.substr(colon + 1)), number});
       if (!inserted) {
         throw InputError(file_, key,
                          "given twice (lines " + std::to_string(it->second.line) + " and " + std::to_string(number) +
@@ -135,8 +129,8 @@ class FlatYaml {
     std::istringstream items(text.substr(1, text.size() - 2));
     std::string item;
     while (std::getline(items, item, ',')) {
-      const std::optional<double> value = ParseDouble(Trim(item));
-      if (!value) throw InputError(file_, key, "expected finite numbers, found \"" + Trim(item) + "\"");
+      const std::optional<double> value = ParseDouble(TrimSpace(item));
+      if (!value) throw InputError(file_, key, "expected finite numbers, found \"" + TrimSpace(item) + "\"");
       numbers.push_back(*value);
     }
     if (numbers.size() != count) {

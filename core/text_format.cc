@@ -13,4 +13,11 @@ std::string FixedDigits(double value, int digits) {
 
 std::string FixedOrDash(double value, int digits) { return std::isfinite(value) ? FixedDigits(value, digits) : "–"; }
 
+std::string TrimSpace(const std::string& text) {
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos) return "";
+  const size_t last = text.find_last_not_of(" \t\r\n");
+  return text.substr(first, last - first + 1);
+}
+
 }  // namespace rovio

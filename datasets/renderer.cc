@@ -776,4 +776,18 @@ RenderedFrame Renderer::Render(const RobotParams& params, Head head, const Pose2
   return frame;
 }
 
+FrameLight SampleFrameLight(const SceneLighting& l, std::mt19937_64& rng, double spread) {
+  const auto uniform = [&rng](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  FrameLight light;
+  light.exposure = 1.0 + spread * l.exposure_jitter * uniform(-1.0, 1.0);
+  for (int c = 0; c < 3; ++c) light.tint[c] = static_cast<float>(1.0 + spread * l.tint_jitter * uniform(-1.0, 1.0));
+  const double jitter = DegToRad(l.direction_jitter_deg);
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(uniform(-jitter, jitter), Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(uniform(-jitter, jitter), Eigen::Vector3d::UnitY()))
+                                .toRotationMatrix();
+  light.direction = (R * l.direction).normalized();
+  if (light.direction.z() > -0.2) light.direction = l.direction;
+  return light;
+}
+
 }  // namespace rovio

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <random>
 #include <string>
 
 #include "core/camera_model.h"
@@ -27,6 +28,11 @@ struct FrameLight {
   cv::Vec3f tint = cv::Vec3f(1.0f, 1.0f, 1.0f);
   Eigen::Vector3d direction = Eigen::Vector3d(0.3, 0.2, -1.0).normalized();  // light travel
 };
+
+// A frame's light as `rovio synth` draws it: exposure, tint and light direction
+// jittered around the scene's lighting by `spread` times its jitters
+// (docs/synthetic_world.md, per-frame light).
+FrameLight SampleFrameLight(const SceneLighting& lighting, std::mt19937_64& rng, double spread);
 
 struct RenderOptions {
   int supersample = 2;        // samples per pixel along each axis

@@ -1,5 +1,8 @@
 #include "datasets/scene.h"
 
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -593,6 +596,39 @@ Json SceneTruthJson(const Scene& scene) {
                              {"border_m", patch.border_material >= 0 ? patch.border_m : 0.0}});
   }
   return {{"obstacles", obstacles}, {"landmarks", landmarks}, {"floor_patches", floor_patches}};
+}
+
+double FloorClearanceM(const Scene& scene, const Eigen::Vector2d& p) {
+  double best = 1e9;
+  for (const Shape& s : scene.shapes) {
+    if (s.kind == ShapeKind::kPanel || s.z0 > 0.2) continue;
+    std::vector<cv::Point2f> polygon;
+    for (const Eigen::Vector2d& q : ShapeFootprint(s)) polygon.emplace_back(float(q.x()), float(q.y()));
+    const double d = cv::pointPolygonTest(polygon, cv::Point2f(float(p.x()), float(p.y())), true);
+    best = std::min(best, -d);  // pointPolygonTest is positive inside: clearance is negative there
+  }
+  return best;
+}
+
+Eigen::Vector2d ChessboardPanelSize(int cols, int rows, double square_m) {
+  const double margin = 0.6 * square_m;
+  return {(cols + 1) * square_m + 2 * margin, (rows + 1) * square_m + 2 * margin};
+}
+
+Shape ChessboardPanel(int cols, int rows, double square_m, const Eigen::Vector3d& origin,
+                      const Eigen::Vector3d& axis_u, const Eigen::Vector3d& axis_v) {
+  const Eigen::Vector2d size = ChessboardPanelSize(cols, rows, square_m);
+  Shape panel;
+  panel.kind = ShapeKind::kPanel;
+  panel.origin = origin;
+  panel.axis_u = axis_u;
+  panel.axis_v = axis_v;
+  panel.width_m = size.x();
+  panel.height_m = size.y();
+  panel.board_cols = cols;
+  panel.board_rows = rows;
+  panel.square_m = square_m;
+  return panel;
 }
 
 }  // namespace rovio

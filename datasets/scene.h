@@ -155,6 +155,17 @@ Json SceneTruthJson(const Scene& scene);
 
 // 2D polygon of a shape's footprint on the floor plan (counter-clockwise).
 std::vector<Eigen::Vector2d> ShapeFootprint(const Shape& shape);
+// Width and height of a chessboard panel: `cols` x `rows` inner corners
+// ((cols + 1) x (rows + 1) squares) and a white margin of 0.6 squares.
+Eigen::Vector2d ChessboardPanelSize(int cols, int rows, double square_m);
+// That panel as a shape (material and object left to the caller): its corner at
+// `origin`, its squares along the unit axes `axis_u` (columns) and `axis_v` (rows).
+Shape ChessboardPanel(int cols, int rows, double square_m, const Eigen::Vector3d& origin,
+                      const Eigen::Vector3d& axis_u, const Eigen::Vector3d& axis_v);
+
+// Distance from a floor point to the nearest footprint of what stands on the
+// floor (bottom below 0.2 m, panels excepted); negative inside one.
+double FloorClearanceM(const Scene& scene, const Eigen::Vector2d& point);
 // The rectangle of a floor patch (counter-clockwise).
 std::vector<Eigen::Vector2d> FloorPatchPolygon(const FloorPatch& patch);
 

@@ -63,19 +63,6 @@ uint64_t NoiseSeed(const Plan& plan) {
   return plan.set_seed * 0x9E3779B97F4A7C15ull + (plan.jobs.size() - plan.set_first_job) + 1;
 }
 
-FrameLight SampleLight(const SceneLighting& l, std::mt19937_64& rng, double spread) {
-  FrameLight light;
-  light.exposure = 1.0 + spread * l.exposure_jitter * Uniform(rng, -1.0, 1.0);
-  for (int c = 0; c < 3; ++c) light.tint[c] = static_cast<float>(1.0 + spread * l.tint_jitter * Uniform(rng, -1.0, 1.0));
-  const double jitter = DegToRad(l.direction_jitter_deg);
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(Uniform(rng, -jitter, jitter), Eigen::Vector3d::UnitX()) *
-                             Eigen::AngleAxisd(Uniform(rng, -jitter, jitter), Eigen::Vector3d::UnitY()))
-                                .toRotationMatrix();
-  light.direction = (R * l.direction).normalized();
-  if (light.direction.z() > -0.2) light.direction = l.direction;
-  return light;
-}
-
 std::string FrameId(const std::string& prefix, int index, const char* head) {
   std::ostringstream id;
   id << prefix << '_' << std::setw(3) << std::setfill('0') << index;
@@ -101,19 +88,6 @@ std::vector<std::string> SceneClasses(const Scene& scene) {
     }
   }
   return classes;
-}
-
-// Distance from a floor point to the nearest obstacle footprint that stands on the floor.
-double ClearanceM(const Scene& scene, const Eigen::Vector2d& p) {
-  double best = 1e9;
-  for (const Shape& s : scene.shapes) {
-    if (s.kind == ShapeKind::kPanel || s.z0 > 0.2) continue;
-    std::vector<cv::Point2f> polygon;
-    for (const Eigen::Vector2d& q : ShapeFootprint(s)) polygon.emplace_back(float(q.x()), float(q.y()));
-    const double d = cv::pointPolygonTest(polygon, cv::Point2f(float(p.x()), float(p.y())), true);
-    best = std::min(best, -d);  // pointPolygonTest is positive inside: clearance is negative there
-  }
-  return best;
 }
 
 // A scene with the world's materials (textures shared) and other objects.
@@ -155,7 +129,7 @@ void PlanCalibration(const Scene& world, const RobotParams& robot, const SynthOp
       job.renderer = renderer;
       job.robot = &robot;
       job.head = head;
-      job.light = SampleLight(world.lighting, rng, 1.0);
+      job.light = SampleFrameLight(world.lighting, rng, 1.0);
       job.options = render;
       job.noise_seed = NoiseSeed(plan);
       job.frame.id = FrameId("calib", static_cast<int>(i), HeadName(head));
@@ -176,9 +150,8 @@ void PlanChessboard(const Scene& world, const RobotParams& robot, const SynthOpt
                     std::mt19937_64& rng, Plan& plan, const RenderOptions& render) {
   const Board board;  // 9 x 6 inner corners, 25 mm
   plan.dataset.board = board;
-  const double margin = 0.6 * board.square_m;
-  const double width = (board.cols + 1) * board.square_m + 2 * margin;
-  const double height = (board.rows + 1) * board.square_m + 2 * margin;
+  const Eigen::Vector2d panel_size = ChessboardPanelSize(board.cols, board.rows, board.square_m);
+  const double width = panel_size.x(), height = panel_size.y();
   const Head head = Head::kUp;  // higher above the floor: more room for the board
   const CameraModel camera(robot.camera, robot.width, robot.height);
   const Eigen::Isometry3d camera_to_world = RobotToWorld(Pose2D{}) * CameraToRobot(robot.head(head));
@@ -212,15 +185,8 @@ void PlanChessboard(const Scene& world, const RobotParams& robot, const SynthOpt
         }
       }
       if (!ok) continue;
-      panel.kind = ShapeKind::kPanel;
-      panel.origin = camera_to_world * origin;
-      panel.axis_u = camera_to_world.linear() * axis_u;
-      panel.axis_v = camera_to_world.linear() * axis_v;
-      panel.width_m = width;
-      panel.height_m = height;
-      panel.board_cols = board.cols;
-      panel.board_rows = board.rows;
-      panel.square_m = board.square_m;
+      panel = ChessboardPanel(board.cols, board.rows, board.square_m, camera_to_world * origin,
+                              camera_to_world.linear() * axis_u, camera_to_world.linear() * axis_v);
       found = true;
     }
     if (!found) throw InputError(world.file, "", "no chessboard pose fits this robot's view");
@@ -233,7 +199,7 @@ void PlanChessboard(const Scene& world, const RobotParams& robot, const SynthOpt
     job.renderer = std::make_shared<const Renderer>(std::move(scene));
     job.robot = &robot;
     job.head = head;
-    job.light = SampleLight(world.lighting, rng, 0.5);
+    job.light = SampleFrameLight(world.lighting, rng, 0.5);
     job.options = render;
     job.options.supersample = std::max(4, render.supersample);  // crisp corners
     job.noise_seed = NoiseSeed(plan);
@@ -270,7 +236,7 @@ void PlanScan(const std::shared_ptr<const Renderer>& renderer, const RobotParams
         const double forward = m.x() * (1.0 + Normal(rng, scan.move_noise_fraction));
         moved.x_m += forward * std::cos(moved.yaw_rad);
         moved.y_m += forward * std::sin(moved.yaw_rad);
-        clear = ClearanceM(world, {moved.x_m, moved.y_m}) >= 0.15;
+        clear = FloorClearanceM(world, {moved.x_m, moved.y_m}) >= 0.15;
       }
       if (!clear) {
         throw InputError(world.file, "scan.moves[" + std::to_string(station - 1) + "]",
@@ -289,7 +255,7 @@ void PlanScan(const std::shared_ptr<const Renderer>& renderer, const RobotParams
           pose.yaw_rad += DegToRad(commanded + Normal(rng, scan.yaw_noise_deg));
         }
       }
-      const FrameLight light = SampleLight(world.lighting, rng, 0.5);
+      const FrameLight light = SampleFrameLight(world.lighting, rng, 0.5);
       for (Head head : {Head::kDown, Head::kUp}) {
         Job job;
         job.renderer = renderer;
@@ -342,7 +308,7 @@ void PlanColors(const std::shared_ptr<const Renderer>& renderer, const RobotPara
       }
       const Eigen::Vector2d p = t - distance * Eigen::Vector2d(std::cos(heading), std::sin(heading));
       if ((p.array() < world.bounds_min.array() + 0.2).any() || (p.array() > world.bounds_max.array() - 0.2).any()) continue;
-      if (ClearanceM(world, p) < 0.2) continue;
+      if (FloorClearanceM(world, p) < 0.2) continue;
       const Pose2D candidate{p.x(), p.y(), heading + Uniform(rng, -0.7, 0.7) * half_fov};
       // The target's middle must project well inside the image of the chosen head.
       const Head candidate_head = Uniform(rng, 0.0, 1.0) < 0.5 ? Head::kDown : Head::kUp;
@@ -362,7 +328,7 @@ void PlanColors(const std::shared_ptr<const Renderer>& renderer, const RobotPara
     job.robot = &robot;
     job.head = head;
     job.pose = pose;
-    job.light = SampleLight(world.lighting, rng, 2.0);  // the colours must hold up under other lights
+    job.light = SampleFrameLight(world.lighting, rng, 2.0);  // the colours must hold up under other lights
     job.options = render;
     job.options.masks = true;
     job.noise_seed = NoiseSeed(plan);

@@ -9,7 +9,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libopencv-dev libceres-dev libeigen3-dev libsvm-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
-  gnuplot-nox chromium libssl-dev jq
+  gnuplot-nox chromium libssl-dev jq libcpp-httplib-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -58,3 +58,11 @@ rovio_add_test(report_browser_test report_browser_test.cc rovio::reports Threads
 # rovio evaluate and rovio report compare (eval/, reports/): the commands, their outputs, the report in a browser.
 rovio_add_test(evaluate_cli_test evaluate_cli_test.cc rovio::eval rovio::datasets Threads::Threads)
 add_dependencies(evaluate_cli_test rovio)  # runs `rovio evaluate`, `rovio train-colors`, `rovio report compare`
+# The Rovio's HTTP API (robot/): the report parser, the motion model, the client
+# against the simulated Rovio and misbehaving servers, load and abuse, `rovio sim-server`.
+rovio_add_test(rovio_report_test rovio_report_test.cc rovio::robot)
+rovio_add_test(sim_motion_test sim_motion_test.cc rovio::robot)
+rovio_add_test(rovio_client_test rovio_client_test.cc rovio::robot)
+rovio_add_test(sim_rovio_load_test sim_rovio_load_test.cc rovio::robot)
+rovio_add_test(sim_server_cli_test sim_server_cli_test.cc rovio::robot)
+add_dependencies(sim_server_cli_test rovio)  # runs `rovio sim-server`
