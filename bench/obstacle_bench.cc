@@ -99,6 +99,18 @@ void BM_EdgeBoundary_OneHeadColour(benchmark::State& state) {
 }
 BENCHMARK(BM_EdgeBoundary_OneHeadColour)->Unit(benchmark::kMillisecond);
 
+// The mapper's default obstacle finder on one image (MapperOptions' edges and
+// weak contacts, FindEdgeBoundary as StepPerception::Observe calls it): the
+// figure the 3 ms per image budget is about.
+void BM_EdgeBoundary_MapperDefault(benchmark::State& state) {
+  const rovio::MapperOptions mapper;
+  rovio::EdgeBoundaryOptions options;
+  options.edges = mapper.edges;
+  options.weak = mapper.weak_edges;
+  Measure(state, 1, [&] { benchmark::DoNotOptimize(rovio::FindEdgeBoundary(SharedFrames().down, options).row_px.data()); });
+}
+BENCHMARK(BM_EdgeBoundary_MapperDefault)->Unit(benchmark::kMillisecond);
+
 // What rovio-mapper does per step by default (MapperOptions): both heads'
 // colour edges with the weak floor contacts, then the head agreement check. Two
 // images per call.

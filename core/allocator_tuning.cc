@@ -1,5 +1,7 @@
 #include "core/allocator_tuning.h"
 
+#include <cstdlib>  // any libc header defines __GLIBC__ (through <features.h>); the test below needs one
+
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif

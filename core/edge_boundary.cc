@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <tuple>
@@ -16,9 +17,6 @@ namespace rovio {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// Sobel 3 x 3 of a kEdgeGreyScale x 255 step is at most 4 * 4080 = 16320,
-// well inside int16.
-constexpr int kSobelAperture = 3;  // cv::Canny's default; DetectEdges hands it its own derivatives
 
 [[noreturn]] void FailOption(const std::string& option, const std::string& problem) {
   throw InputError("", option, problem);
@@ -66,84 +64,145 @@ void ValidateCutOff(int ignore_bottom_rows, int height, const std::string& field
   }
 }
 
-void Blur(cv::Mat& image, const EdgeDetectionOptions& o) {
-  if (o.blur_size_px > 1) {
-    cv::GaussianBlur(image, image, cv::Size(o.blur_size_px, o.blur_size_px), o.blur_sigma_px, o.blur_sigma_px,
-                     cv::BORDER_REPLICATE);
-  }
-  if (o.matlab_sigma_px > 0.0) {
-    cv::GaussianBlur(image, image, cv::Size(0, 0), o.matlab_sigma_px, o.matlab_sigma_px, cv::BORDER_REPLICATE);
-  }
+// Scratch images of one thread, reused from call to call: fresh image-sized
+// buffers cost more in page faults than the filters that fill them.
+struct Scratch {
+  cv::Mat planes[3];    // CV_8U: the image's channels, or its grey
+  cv::Mat smoothed[3];  // CV_16S: each of them smoothed, times kEdgeGreyScale
+};
+
+Scratch& ThreadScratch() {
+  thread_local Scratch scratch;
+  return scratch;
 }
 
-// The grey image, or all channels for kLargestChannel, smoothed and scaled by
-// kEdgeGreyScale into CV_16S.
-cv::Mat Smoothed(const cv::Mat& image, const EdgeDetectionOptions& o) {
-  cv::Mat scaled;
+// The Gaussian's kernel as cv::GaussianBlur builds it for a CV_16S image,
+// times `scale`.
+cv::Mat GaussianKernel(int size, double sigma, double scale) {
+  cv::Mat kernel = cv::getGaussianKernel(size, sigma, CV_32F);
+  if (scale != 1.0) kernel *= scale;
+  return kernel;
+}
+
+// A grey level plane smoothed by one Gaussian (size 1: none) and scaled by
+// kEdgeGreyScale into CV_16S. The scale is folded into the kernel: multiplying
+// by a power of two is exact in float, so this gives the same shorts as
+// cv::GaussianBlur of the plane converted to CV_16S first, without reading and
+// writing that 16-bit copy.
+void SmoothPlane(const cv::Mat& plane, int size, double sigma, cv::Mat& out) {
+  if (size <= 1) {
+    plane.convertTo(out, CV_16S, kEdgeGreyScale);
+    return;
+  }
+  cv::sepFilter2D(plane, out, CV_16S, GaussianKernel(size, sigma, kEdgeGreyScale), GaussianKernel(size, sigma, 1.0),
+                  cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
+}
+
+// The grey image, or each channel for kLargestChannel, smoothed and scaled by
+// kEdgeGreyScale into CV_16S (in `scratch.smoothed`); returns how many planes.
+int SmoothedPlanes(const cv::Mat& image, const EdgeDetectionOptions& o, Scratch& scratch) {
   if (image.channels() == 3 && o.channels == EdgeChannels::kLargestChannel) {
     // Three channels at the grey path's precision (blurring in 8 bits is
     // faster, but its rounding turns carpet tufts into edges), and the two
     // Gaussians as one: their variances add (sigma 2.0 for the defaults), with
     // a kernel of +-3 sigma (13 taps instead of 7 + 13; a third less time).
-    image.convertTo(scaled, CV_16SC3, kEdgeGreyScale);
     const double paper_sigma =
         o.blur_size_px <= 1 ? 0.0
                             : (o.blur_sigma_px > 0.0 ? o.blur_sigma_px : 0.3 * ((o.blur_size_px - 1) * 0.5 - 1.0) + 0.8);
     const double sigma = std::sqrt(paper_sigma * paper_sigma + o.matlab_sigma_px * o.matlab_sigma_px);
-    if (sigma > 0.0) {
-      const int kernel = 2 * static_cast<int>(std::ceil(3.0 * sigma)) + 1;
-      cv::GaussianBlur(scaled, scaled, cv::Size(kernel, kernel), sigma, sigma, cv::BORDER_REPLICATE);
-    }
-    return scaled;
+    const int kernel = sigma > 0.0 ? 2 * static_cast<int>(std::ceil(3.0 * sigma)) + 1 : 1;
+    cv::split(image, scratch.planes);
+    for (int c = 0; c < 3; ++c) SmoothPlane(scratch.planes[c], kernel, sigma, scratch.smoothed[c]);
+    return 3;
   }
-  cv::Mat grey;
   if (image.channels() == 3) {
-    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(image, scratch.planes[0], cv::COLOR_BGR2GRAY);
   } else {
-    grey = image;
+    scratch.planes[0] = image;
   }
   // Grey before blur: both are linear, so the order only changes rounding, and
   // blurring one channel is a third of the work.
-  grey.convertTo(scaled, CV_16S, kEdgeGreyScale);
-  Blur(scaled, o);
-  return scaled;
+  cv::Mat& smoothed = scratch.smoothed[0];
+  SmoothPlane(scratch.planes[0], o.blur_size_px, o.blur_sigma_px, smoothed);
+  if (o.matlab_sigma_px > 0.0) {
+    cv::GaussianBlur(smoothed, smoothed, cv::Size(0, 0), o.matlab_sigma_px, o.matlab_sigma_px, cv::BORDER_REPLICATE);
+  }
+  if (image.channels() == 1) scratch.planes[0] = cv::Mat();  // not the caller's image
+  return 1;
 }
 
-// Per pixel the derivatives of the channel whose gradient is largest. Planar
-// and branch-free, so that the compiler vectorises it.
-void KeepLargestChannel(const cv::Mat& dx3, const cv::Mat& dy3, cv::Mat& dx, cv::Mat& dy) {
-  cv::Mat x[3], y[3];
-  cv::split(dx3, x);
-  cv::split(dy3, y);
-  dx.create(dx3.size(), CV_16SC1);
-  dy.create(dy3.size(), CV_16SC1);
-  for (int v = 0; v < dx3.rows; ++v) {
-    const short *x0 = x[0].ptr<short>(v), *x1 = x[1].ptr<short>(v), *x2 = x[2].ptr<short>(v);
-    const short *y0 = y[0].ptr<short>(v), *y1 = y[1].ptr<short>(v), *y2 = y[2].ptr<short>(v);
-    short* out_x = dx.ptr<short>(v);
-    short* out_y = dy.ptr<short>(v);
-    for (int u = 0; u < dx3.cols; ++u) {
-      const int m0 = x0[u] * x0[u] + y0[u] * y0[u];
-      const int m1 = x1[u] * x1[u] + y1[u] * y1[u];
-      const int m2 = x2[u] * x2[u] + y2[u] * y2[u];
-      const bool one = m1 > m0;
-      const int m01 = one ? m1 : m0;
-      const short bx = one ? x1[u] : x0[u], by = one ? y1[u] : y0[u];
-      const bool two = m2 > m01;
-      out_x[u] = two ? x2[u] : bx;
-      out_y[u] = two ? y2[u] : by;
-    }
+// One row of the 3 x 3 Sobel derivatives of a CV_16S plane and their squared
+// magnitude, from its rows v - 1, v and v + 1 (the caller replicates the border
+// rows; here the border columns). In integers, so exactly what cv::Sobel's
+// float filters give; the derivatives fit int16 (see LargestChannelSobel), so
+// the compiler vectorises the loop in 16-bit lanes.
+struct GradientRow {
+  explicit GradientRow(int width) : dx(width), dy(width), squared(width) {}
+  std::vector<short> dx, dy;
+  std::vector<int> squared;
+};
+
+void SobelRow(const short* above, const short* centre, const short* below, GradientRow& out) {
+  const int width = static_cast<int>(out.dx.size());
+  short* dx = out.dx.data();
+  short* dy = out.dy.data();
+  int* squared = out.squared.data();
+  const auto at = [&](int u, int left, int right) {
+    const short x = static_cast<short>((above[right] - above[left]) + 2 * (centre[right] - centre[left]) +
+                                       (below[right] - below[left]));
+    const short y = static_cast<short>((below[left] + 2 * below[u] + below[right]) -
+                                       (above[left] + 2 * above[u] + above[right]));
+    dx[u] = x;
+    dy[u] = y;
+    squared[u] = x * x + y * y;
+  };
+  at(0, 0, std::min(1, width - 1));
+  for (int u = 1; u < width - 1; ++u) at(u, u - 1, u + 1);
+  if (width > 1) at(width - 1, width - 2, width - 1);
+}
+
+// Per pixel keeps the candidate's derivatives where its squared magnitude is
+// larger than the best so far (ties keep the earlier plane).
+void KeepLarger(const GradientRow& candidate, GradientRow& best) {
+  const int width = static_cast<int>(best.dx.size());
+  const short *dx = candidate.dx.data(), *dy = candidate.dy.data();
+  const int* squared = candidate.squared.data();
+  short *best_dx = best.dx.data(), *best_dy = best.dy.data();
+  int* best_squared = best.squared.data();
+  for (int u = 0; u < width; ++u) {
+    // All loaded first, then selected: so the compiler vectorises the loop.
+    const short x = dx[u], y = dy[u], bx = best_dx[u], by = best_dy[u];
+    const int m = squared[u], bm = best_squared[u];
+    const bool larger = m > bm;
+    best_dx[u] = larger ? x : bx;
+    best_dy[u] = larger ? y : by;
+    best_squared[u] = larger ? m : bm;
   }
 }
 
-double MaxMagnitude(const cv::Mat& dx, const cv::Mat& dy) {
+// Sobel derivatives (aperture 3, border replicated) of the plane with the
+// largest gradient per pixel (the common simplification of Di Zenzo's
+// multi-channel gradient; one plane: just its derivatives), and the largest
+// squared magnitude. Sobel 3 x 3 of a kEdgeGreyScale x 255 step is at most
+// 4 * 4080 = 16320, well inside int16.
+int LargestChannelSobel(const cv::Mat* planes, int count, cv::Mat& dx, cv::Mat& dy) {
+  const int width = planes[0].cols, height = planes[0].rows;
+  dx.create(planes[0].size(), CV_16SC1);
+  dy.create(planes[0].size(), CV_16SC1);
+  GradientRow best(width), candidate(width);
   int max_squared = 0;
-  for (int v = 0; v < dx.rows; ++v) {
-    const short* x = dx.ptr<short>(v);
-    const short* y = dy.ptr<short>(v);
-    for (int u = 0; u < dx.cols; ++u) max_squared = std::max(max_squared, x[u] * x[u] + y[u] * y[u]);
+  for (int v = 0; v < height; ++v) {
+    const int up = std::max(v - 1, 0), down = std::min(v + 1, height - 1);
+    for (int c = 0; c < count; ++c) {
+      const cv::Mat& p = planes[c];
+      SobelRow(p.ptr<short>(up), p.ptr<short>(v), p.ptr<short>(down), c == 0 ? best : candidate);
+      if (c > 0) KeepLarger(candidate, best);
+    }
+    std::copy(best.dx.begin(), best.dx.end(), dx.ptr<short>(v));
+    std::copy(best.dy.begin(), best.dy.end(), dy.ptr<short>(v));
+    for (int m : best.squared) max_squared = std::max(max_squared, m);
   }
-  return std::sqrt(static_cast<double>(max_squared));
+  return max_squared;
 }
 
 // The threshold t to hand cv::Canny (L2 gradient) so that it keeps exactly the
@@ -202,13 +261,42 @@ std::pair<double, double> MagnitudeQuantiles(const EdgeMap& map, const cv::Rect&
     for (int u = rect.x; u < rect.x + rect.width; ++u) squared.push_back(x[u] * x[u] + y[u] * y[u]);
   }
   if (squared.empty()) return {0.0, 0.0};
-  const auto at = [&](double q) {
-    auto nth = squared.begin() + static_cast<std::ptrdiff_t>(std::floor(q * static_cast<double>(squared.size() - 1)));
-    std::nth_element(squared.begin(), nth, squared.end());
-    return std::sqrt(static_cast<double>(*nth));
+  const auto rank = [&](double q) {
+    return static_cast<std::ptrdiff_t>(std::floor(q * static_cast<double>(squared.size() - 1)));
   };
-  const double lo = at(low);
-  return {lo, at(high)};
+  const auto lo = squared.begin() + rank(low), hi = squared.begin() + rank(high);
+  std::nth_element(squared.begin(), lo, squared.end());
+  const int low_value = *lo;
+  std::nth_element(lo, hi, squared.end());  // the ranks from lo on are all behind lo now
+  return {std::sqrt(static_cast<double>(low_value)), std::sqrt(static_cast<double>(*hi))};
+}
+
+// cv::resize's INTER_AREA shrink of an 8-bit image by s = 4, 8 or 16 (its
+// sides multiples of s): per block the mean of its s x s pixels, rounded half
+// to even, as OpenCV's saturate_cast of sum * (1.f / (s * s)) (exact for a
+// power of two; OpenCV's vectorised s = 2 rounds halves up). The same bytes,
+// but OpenCV vectorises only s = 2 and this plain loop is several times faster.
+void ShrinkByBlockMeans(const cv::Mat& image, int s, cv::Mat& small) {
+  const int channels = image.channels(), width = image.cols * channels, area = s * s;
+  const int shift = s == 4 ? 4 : (s == 8 ? 6 : 8);  // log2(area): shifts, not divisions
+  small.create(image.rows / s, image.cols / s, image.type());
+  std::vector<int> sums(width);
+  for (int v = 0; v < small.rows; ++v) {
+    std::fill(sums.begin(), sums.end(), 0);
+    for (int k = 0; k < s; ++k) {
+      const uchar* row = image.ptr<uchar>(v * s + k);
+      for (int i = 0; i < width; ++i) sums[i] += row[i];
+    }
+    uchar* out = small.ptr<uchar>(v);
+    for (int u = 0; u < small.cols; ++u) {
+      for (int c = 0; c < channels; ++c) {
+        int sum = 0;
+        for (int k = 0; k < s; ++k) sum += sums[(u * s + k) * channels + c];
+        const int mean = sum >> shift, rest = sum & (area - 1);
+        out[u * channels + c] = static_cast<uchar>(mean + (2 * rest > area || (2 * rest == area && mean % 2 == 1)));
+      }
+    }
+  }
 }
 
 // The floor model's mask of the image shrunk `scale` times (255 = floor).
@@ -216,8 +304,13 @@ cv::Mat SmallFloorMask(const cv::Mat& image, const WeakEdgeOptions& o) {
   cv::Mat bgr = image;
   if (image.channels() == 1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
   const int s = o.mask_scale;
-  cv::Mat small;
-  cv::resize(bgr, small, cv::Size(std::max(1, bgr.cols / s), std::max(1, bgr.rows / s)), 0.0, 0.0, cv::INTER_AREA);
+  thread_local cv::Mat small;
+  if ((s == 4 || s == 8 || s == 16) && bgr.cols % s == 0 && bgr.rows % s == 0) {
+    ShrinkByBlockMeans(bgr, s, small);
+  } else {
+    cv::resize(bgr, small, cv::Size(std::max(1, bgr.cols / s), std::max(1, bgr.rows / s)), 0.0, 0.0,
+               cv::INTER_AREA);
+  }
   FloorSegmentationOptions f = o.floor;
   f.sample_width_px = std::clamp(f.sample_width_px / s, 1, small.cols);
   f.sample_height_px = std::clamp(f.sample_height_px / s, 1, small.rows);
@@ -225,6 +318,86 @@ cv::Mat SmallFloorMask(const cv::Mat& image, const WeakEdgeOptions& o) {
   f.min_floor_component_px /= s * s;
   f.max_hole_px /= s * s;
   return SegmentFloor(small, f).floor_mask;
+}
+
+// The paper's edges from the weak search's (whose thresholds are not above
+// the paper's, so that its edges include the paper's): Canny's hysteresis
+// again, on the weak edge pixels only (non-maximum suppression does not depend
+// on the thresholds): those whose squared magnitude is above `low_squared`,
+// 8-connected to one above `high_squared`. The same map as cv::Canny's with
+// the paper's thresholds, at a fraction of its cost.
+cv::Mat PaperEdgesWithin(const cv::Mat& weak, const EdgeMap& map, int low_squared, int high_squared) {
+  const int width = weak.cols, height = weak.rows;
+  cv::Mat edges = cv::Mat::zeros(weak.size(), CV_8UC1);
+  const auto squared = [&](int v, int u) {
+    const int x = map.dx.at<short>(v, u), y = map.dy.at<short>(v, u);
+    return x * x + y * y;
+  };
+  std::vector<cv::Point> stack;
+  const auto grow = [&](int v, int u) {
+    edges.at<uchar>(v, u) = 255;
+    stack.push_back({u, v});
+    while (!stack.empty()) {
+      const cv::Point p = stack.back();
+      stack.pop_back();
+      for (int nv = std::max(p.y - 1, 0); nv <= std::min(p.y + 1, height - 1); ++nv) {
+        const uchar* weak_row = weak.ptr<uchar>(nv);
+        uchar* edge_row = edges.ptr<uchar>(nv);
+        for (int nu = std::max(p.x - 1, 0); nu <= std::min(p.x + 1, width - 1); ++nu) {
+          if (weak_row[nu] == 0 || edge_row[nu] != 0 || squared(nv, nu) <= low_squared) continue;
+          edge_row[nu] = 255;
+          stack.push_back({nu, nv});
+        }
+      }
+    }
+  };
+  for (int v = 0; v < height; ++v) {
+    const uchar* weak_row = weak.ptr<uchar>(v);
+    const uchar* edge_row = edges.ptr<uchar>(v);
+    // Weak edges are sparse: memchr jumps to the next one (cv::Canny marks them 255).
+    for (const uchar* p = weak_row; (p = static_cast<const uchar*>(std::memchr(p, 255, weak_row + width - p)));
+         ++p) {
+      const int u = static_cast<int>(p - weak_row);
+      if (edge_row[u] == 0 && squared(v, u) > high_squared) grow(v, u);
+    }
+  }
+  return edges;
+}
+
+// The integer threshold cv::Canny (L2 gradient) compares squared magnitudes with.
+int CannySquaredThreshold(double threshold) {
+  const double t = std::min(32767.0, threshold);
+  return cvFloor(t > 0.0 ? t * t : t);
+}
+
+// DetectEdges without the edges: the derivatives, the largest magnitude and
+// the paper's thresholds (edges stays empty).
+EdgeMap EdgeGradients(const cv::Mat& image, const EdgeDetectionOptions& options) {
+  ValidateImage(image, "image");
+  ValidateOptions(options);
+  EdgeMap map;
+  Scratch& scratch = ThreadScratch();
+  const int planes = SmoothedPlanes(image, options, scratch);
+  map.max_magnitude = std::sqrt(static_cast<double>(LargestChannelSobel(scratch.smoothed, planes, map.dx, map.dy))) /
+                      kEdgeGreyScale;
+  map.low_abs = options.low_threshold * map.max_magnitude;
+  map.high_abs = options.high_threshold * map.max_magnitude;
+  return map;
+}
+
+// The paper's thresholds for cv::Canny, in the maps' scaled units.
+std::pair<double, double> PaperCannyThresholds(const EdgeMap& map, const EdgeDetectionOptions& options) {
+  const double max_scaled = map.max_magnitude * kEdgeGreyScale;
+  return {CannyThreshold(options.low_threshold, max_scaled), CannyThreshold(options.high_threshold, max_scaled)};
+}
+
+// The paper's edge map of `map` (its gradients).
+cv::Mat PaperEdges(const EdgeMap& map, const EdgeDetectionOptions& options) {
+  if (map.max_magnitude <= 0.0) return cv::Mat::zeros(map.dx.size(), CV_8UC1);  // uniform: MATLAB finds none either
+  const auto [low, high] = PaperCannyThresholds(map, options);
+  cv::Mat edges;
+  cv::Canny(map.dx, map.dy, edges, low, high, true);
+  return edges;
 }
 
 void ValidateWeakOptions(const WeakEdgeOptions& o) {
@@ -241,29 +414,8 @@ void ValidateWeakOptions(const WeakEdgeOptions& o) {
 }  // namespace
 
 EdgeMap DetectEdges(const cv::Mat& image, const EdgeDetectionOptions& options) {
-  ValidateImage(image, "image");
-  ValidateOptions(options);
-  EdgeMap map;
-  const cv::Mat smoothed = Smoothed(image, options);
-  if (smoothed.channels() == 1) {
-    cv::Sobel(smoothed, map.dx, CV_16S, 1, 0, kSobelAperture, 1.0, 0.0, cv::BORDER_REPLICATE);
-    cv::Sobel(smoothed, map.dy, CV_16S, 0, 1, kSobelAperture, 1.0, 0.0, cv::BORDER_REPLICATE);
-  } else {
-    cv::Mat dx3, dy3;
-    cv::Sobel(smoothed, dx3, CV_16S, 1, 0, kSobelAperture, 1.0, 0.0, cv::BORDER_REPLICATE);
-    cv::Sobel(smoothed, dy3, CV_16S, 0, 1, kSobelAperture, 1.0, 0.0, cv::BORDER_REPLICATE);
-    KeepLargestChannel(dx3, dy3, map.dx, map.dy);
-  }
-  const double max_scaled = MaxMagnitude(map.dx, map.dy);
-  map.max_magnitude = max_scaled / kEdgeGreyScale;
-  if (max_scaled <= 0.0) {  // a uniform image: MATLAB finds no edges either
-    map.edges = cv::Mat::zeros(image.size(), CV_8UC1);
-    return map;
-  }
-  map.low_abs = options.low_threshold * map.max_magnitude;
-  map.high_abs = options.high_threshold * map.max_magnitude;
-  cv::Canny(map.dx, map.dy, map.edges, CannyThreshold(options.low_threshold, max_scaled),
-            CannyThreshold(options.high_threshold, max_scaled), true);
+  EdgeMap map = EdgeGradients(image, options);
+  map.edges = PaperEdges(map, options);
   return map;
 }
 
@@ -279,18 +431,6 @@ std::vector<double> LowestEdgeRows(const EdgeMap& edges, int ignore_bottom_rows,
     rows[u] = subpixel ? SubpixelRow(edges, pixels[u], static_cast<int>(u)) : pixels[u];
   }
   return rows;
-}
-
-EdgeBoundary FindEdgeBoundary(const cv::Mat& image, const EdgeBoundaryOptions& options) {
-  ValidateImage(image, "image");
-  ValidateCutOff(options.ignore_bottom_rows, image.rows, "ignore_bottom_rows");
-  EdgeBoundary result;
-  result.edges = DetectEdges(image, options.edges);
-  WeakEdgeRows contacts =
-      LowestContactRows(image, result.edges, options.ignore_bottom_rows, options.weak, options.edges.subpixel);
-  result.row_px = std::move(contacts.row_px);
-  result.floor_mask = std::move(contacts.floor_mask);
-  return result;
 }
 
 StereoEdgeMatch MatchStereoEdges(const cv::Mat& up_image, const cv::Mat& down_image, const StereoEdgeOptions& options) {
@@ -363,15 +503,21 @@ ShiftRange StereoShiftRange(const RobotParams& params, double near_m, double far
   return {static_cast<int>(std::floor(low - margin_px)), static_cast<int>(std::ceil(high + margin_px))};
 }
 
-WeakEdgeRows LowestContactRows(const cv::Mat& image, const EdgeMap& edges, int ignore_bottom_rows,
-                               const WeakEdgeOptions& options, bool subpixel) {
-  ValidateImage(image, "image");
-  if (edges.edges.size() != image.size()) throw InputError("", "edges", "edge map and image differ in size");
-  ValidateCutOff(ignore_bottom_rows, image.rows, "ignore_bottom_rows");
+namespace {
+
+// LowestContactRows' work. With `paper` (FindEdgeBoundary) `edges` has no edge
+// map yet and gets the paper's: from the weak search's edges when that runs
+// (PaperEdgesWithin, a fraction of a second Canny's cost), else by cv::Canny.
+WeakEdgeRows ContactRows(const cv::Mat& image, EdgeMap& edges, int ignore_bottom_rows, const WeakEdgeOptions& options,
+                         bool subpixel, const EdgeDetectionOptions* paper) {
+  const auto add_paper_edges = [&] {
+    if (paper != nullptr) edges.edges = PaperEdges(edges, *paper);
+  };
   WeakEdgeRows out;
   out.low_abs = edges.low_abs;
   out.high_abs = edges.high_abs;
   if (!options.enabled) {
+    add_paper_edges();
     out.row_px = LowestEdgeRows(edges, ignore_bottom_rows, subpixel);
     return out;
   }
@@ -388,10 +534,20 @@ WeakEdgeRows LowestContactRows(const cv::Mat& image, const EdgeMap& edges, int i
   out.low_abs = low / kEdgeGreyScale;
   out.high_abs = high / kEdgeGreyScale;
   if (edges.max_magnitude <= 0.0 || (low >= paper_low && high >= paper_high && !options.check_strong_edges)) {
+    add_paper_edges();
     out.row_px = LowestEdgeRows(edges, ignore_bottom_rows, subpixel);  // nothing weaker to look for
     return out;
   }
   cv::Canny(edges.dx, edges.dy, out.weak_edges, low, high, true);
+  if (paper != nullptr) {
+    const auto [paper_low_t, paper_high_t] = PaperCannyThresholds(edges, *paper);
+    const int low_squared = CannySquaredThreshold(paper_low_t), high_squared = CannySquaredThreshold(paper_high_t);
+    if (CannySquaredThreshold(low) <= low_squared && CannySquaredThreshold(high) <= high_squared) {
+      edges.edges = PaperEdgesWithin(out.weak_edges, edges, low_squared, high_squared);
+    } else {
+      add_paper_edges();  // a threshold equal to the paper's squared to a larger integer: never seen, but exact
+    }
+  }
   out.floor_mask = SmallFloorMask(image, options);
   const int width = image.cols, s = options.mask_scale;
   const cv::Mat& mask = out.floor_mask;
@@ -419,6 +575,29 @@ WeakEdgeRows LowestContactRows(const cv::Mat& image, const EdgeMap& edges, int i
     if (rows[u] >= 0) out.row_px[u] = subpixel ? SubpixelRow(edges, rows[u], u) : rows[u];
   }
   return out;
+}
+
+}  // namespace
+
+WeakEdgeRows LowestContactRows(const cv::Mat& image, const EdgeMap& edges, int ignore_bottom_rows,
+                               const WeakEdgeOptions& options, bool subpixel) {
+  ValidateImage(image, "image");
+  if (edges.edges.size() != image.size()) throw InputError("", "edges", "edge map and image differ in size");
+  ValidateCutOff(ignore_bottom_rows, image.rows, "ignore_bottom_rows");
+  EdgeMap map = edges;  // shares the images; ContactRows leaves them as they are without `paper`
+  return ContactRows(image, map, ignore_bottom_rows, options, subpixel, nullptr);
+}
+
+EdgeBoundary FindEdgeBoundary(const cv::Mat& image, const EdgeBoundaryOptions& options) {
+  ValidateImage(image, "image");
+  ValidateCutOff(options.ignore_bottom_rows, image.rows, "ignore_bottom_rows");
+  EdgeBoundary result;
+  result.edges = EdgeGradients(image, options.edges);
+  WeakEdgeRows contacts = ContactRows(image, result.edges, options.ignore_bottom_rows, options.weak,
+                                      options.edges.subpixel, &options.edges);
+  result.row_px = std::move(contacts.row_px);
+  result.floor_mask = std::move(contacts.floor_mask);
+  return result;
 }
 
 }  // namespace rovio
