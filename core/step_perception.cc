@@ -109,10 +109,10 @@ StepPerception::Observation StepPerception::Observe(const cv::Mat& down, const c
         }
         stereo_up = rows_up;
       }
-      const SeenFloor seen = FindSeenFloor(head_checker_, out.head_check, down_floor, up_floor,
-                                           options_.weak_edges.mask_scale, options_.seen_floor);
-      seen_down = seen.down_rows_px;
-      seen_up = seen.up_rows_px;
+      SeenFloor seen = FindSeenFloor(head_checker_, out.head_check, down_floor, up_floor,
+                                     options_.weak_edges.mask_scale, options_.seen_floor);
+      seen_down = std::move(seen.down_rows_px);
+      seen_up = std::move(seen.up_rows_px);
     }
   } else {
     rows_down = SegmentFloor(down, floor_).row_px;

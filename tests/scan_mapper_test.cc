@@ -324,19 +324,24 @@ TEST(MapperBinaryTest, BadInputIsOneLineExitTwoAndNoOutput) {
 namespace rovio {
 namespace {
 
-// Seed 2's first station loses a turn and two of its pairs, one of them the
-// closing pair, cannot be measured; the robot then really moves 34 deg and
-// 0.73 m off its command. The closing pair must take the loop's residual (it is
-// no turn the robot made) and scan matching must search beyond ICP's basin:
-// before both, the second station landed 17 deg and 37 cm off.
-TEST(ScanMatchingTest, SecondStationFoundAfterALostTurnAndAFarOffMove) {
+// The clean lab scan of seed 2, mapped with the defaults and the true parameter file.
+MapResult MapCleanLabSeed2() {
   SynthOptions synth;
   synth.sets = {"scan"};
   synth.clean = true;
   synth.seed = 2;
   const Dataset dataset = LoadDataset(CachedDataset("lab-scan-clean-seed2", synth));
   const std::string params = dataset.PathOf(*dataset.truth_params);
-  const MapResult result = MapScan(dataset, LoadRobotParams(params), params, MapperOptions{});
+  return MapScan(dataset, LoadRobotParams(params), params, MapperOptions{});
+}
+
+// Seed 2's first station loses a turn and two of its pairs, one of them the
+// closing pair, cannot be measured; the robot then really moves 34 deg and
+// 0.73 m off its command. The closing pair must take the loop's residual (it is
+// no turn the robot made) and scan matching must search beyond ICP's basin:
+// before both, the second station landed 17 deg and 37 cm off.
+TEST(ScanMatchingTest, SecondStationFoundAfterALostTurnAndAFarOffMove) {
+  const MapResult result = MapCleanLabSeed2();
   const StepResult& second = result.steps.at(18);
   ASSERT_EQ(second.station, 1);
   const FramePose truth = *second.truth;
@@ -352,13 +357,7 @@ TEST(ScanMatchingTest, SecondStationFoundAfterALostTurnAndAFarOffMove) {
 // from the unchanged views, and no real turn is taken for one: checked against
 // pose_truth on the seed whose first station loses a turn.
 TEST(LostTurnScanTest, EveryLostTurnAndOnlyThoseSeenAsAnUnchangedView) {
-  SynthOptions synth;
-  synth.sets = {"scan"};
-  synth.clean = true;
-  synth.seed = 2;
-  const Dataset dataset = LoadDataset(CachedDataset("lab-scan-clean-seed2", synth));
-  const std::string params = dataset.PathOf(*dataset.truth_params);
-  const MapResult result = MapScan(dataset, LoadRobotParams(params), params, MapperOptions{});
+  const MapResult result = MapCleanLabSeed2();
   int lost = 0;
   for (size_t i = 0; i + 1 < result.steps.size(); ++i) {
     const StepResult& s = result.steps[i];
