@@ -136,15 +136,27 @@ int main(int argc, char** argv) {
                  "A range clears the floor only up to this many of its standard deviations short of it")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
+  app.add_option("--free-lateral", options.free_lateral_m,
+                 "A step's rays clear the floor only as far as one standard deviation of its heading moves them "
+                 "this far sideways, metres (0: no limit; 0.10 measured in docs/mapper.md)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  app.add_option("--hit-lateral", options.hit_lateral_m,
+                 "... and mark an obstacle only as far as it moves them this far, metres (0: no limit; 0.15 measured)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   app.add_flag("--hit-count", hit_count, "The second paper's hit-count grid instead of log-odds");
   app.add_flag("--no-scan-matching", no_scan_matching, "Trust the commanded moves between stations");
-  bool no_head_check = false, no_weak_edges = false, no_seen_floor = false;
+  bool no_head_check = false, no_weak_edges = false, no_seen_floor = false, no_uprights = false;
   app.add_flag("--no-weak-edges", no_weak_edges,
                "Edges: only the paper's thresholds (fractions of the strongest gradient), no weak floor contacts");
   app.add_flag("--no-head-check", no_head_check,
                "Edges: take each head's boundary as it is (the papers), not only where the other head agrees");
   app.add_flag("--no-seen-floor", no_seen_floor,
                "Edges: a column with no boundary clears nothing (default: as far as both heads see floor)");
+  app.add_flag("--no-uprights", no_uprights,
+               "Edges: an edge with floor-coloured pixels above it never counts (default: it does at the foot of a "
+               "thin upright, a leg the floor model takes for floor)");
   app.add_flag("--oracle", options.oracle, "Use the dataset's pose_truth (evaluation only)");
   app.add_flag("--quiet", quiet, "No progress on stderr");
 
@@ -181,6 +193,7 @@ int main(int argc, char** argv) {
     options.head_check = !no_head_check;
     options.weak_edges.enabled = !no_weak_edges;
     options.seen_floor.enabled = !no_seen_floor;
+    options.weak_edges.uprights.enabled = !no_uprights;
     options.edges.channels = edge_channels == "grey" ? rovio::EdgeChannels::kGrey : rovio::EdgeChannels::kLargestChannel;
     options.floor = floor_variant == "paper" ? rovio::PaperFloorSegmentation() : rovio::RobustFloorSegmentation();
     options.ranging.bearing = rovio::ParseBearingMode(bearing, "", "--bearing");

@@ -31,6 +31,7 @@ add_library(rovio_core
   stage_timing.cc
   step_perception.cc
   text_format.cc
+  thin_uprights.cc
   target_finding.cc
 )
 add_library(rovio::core ALIAS rovio_core)

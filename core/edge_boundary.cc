@@ -551,6 +551,14 @@ WeakEdgeRows ContactRows(const cv::Mat& image, EdgeMap& edges, int ignore_bottom
   out.floor_mask = SmallFloorMask(image, options);
   const int width = image.cols, s = options.mask_scale;
   const cv::Mat& mask = out.floor_mask;
+  const std::vector<int> upright_bottoms =
+      ThinUprightBottoms(FindThinUprights(out.weak_edges, edges.dx, edges.dy, mask, s, options.uprights), width);
+  const int tolerance = options.uprights.bottom_tolerance_px;
+  // An edge at an upright's foot: at most `tolerance` rows above where its
+  // sides end, or a little further below (the sides' gradient turns at the corner).
+  const auto at_upright_foot = [&](int u, int v) {
+    return upright_bottoms[u] >= 0 && v >= upright_bottoms[u] - tolerance && v <= upright_bottoms[u] + 2 * tolerance;
+  };
   std::vector<int> rows(width, -1);
   int open = width;
   for (int v = image.rows - 1 - ignore_bottom_rows; v >= 0 && open > 0; --v) {
@@ -565,7 +573,9 @@ WeakEdgeRows ContactRows(const cv::Mat& image, EdgeMap& edges, int ignore_bottom
       if (rows[u] >= 0 || (weak[u] == 0 && strong[u] == 0)) continue;
       const int m = std::min(mask.cols - 1, u / s);
       const bool floor_above = (near_row && near_row[m] != 0) || (far_row && far_row[m] != 0);
-      if (floor_above && (strong[u] == 0 || options.check_strong_edges)) continue;  // a mark on the floor
+      if (floor_above && (strong[u] == 0 || options.check_strong_edges) && !at_upright_foot(u, v)) {
+        continue;  // a mark on the floor
+      }
       rows[u] = v;
       --open;
     }

@@ -36,6 +36,7 @@
 
 #include "core/floor_segmentation.h"
 #include "core/robot_params.h"
+#include "core/thin_uprights.h"
 
 namespace rovio {
 
@@ -106,6 +107,9 @@ struct WeakEdgeOptions {
   // thresholds and have floor on both sides.
   bool check_strong_edges = true;
   FloorSegmentationOptions floor = RobustFloorSegmentation();
+  // An edge with floor above it still counts at the foot of a thin upright (a
+  // leg the floor model takes for floor, core/thin_uprights.h).
+  ThinUprightOptions uprights;
 };
 
 struct EdgeBoundaryOptions {

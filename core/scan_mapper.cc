@@ -85,19 +85,31 @@ std::vector<double> FreeReachM(const std::vector<ColumnRanges>& columns, int win
   return reach;
 }
 
+// How far a ray of a step whose heading has this standard deviation lands
+// within `lateral_m` of where it says; infinite when the heading is known.
+double HeadingReachM(double heading_sigma_rad, double lateral_m) {
+  if (!(lateral_m > 0.0) || !(heading_sigma_rad > 0.0)) return std::numeric_limits<double>::infinity();
+  return lateral_m / heading_sigma_rad;
+}
+
 // Rays of one observation for a robot at `pose`, in the world frame.
 std::vector<RayEnd> RaysOf(const StepPerception::Observation& observation, const Pose2D& pose,
-                           const RangingSection& ranging, const MapperOptions& options) {
+                           const RangingSection& ranging, const MapperOptions& options, double heading_sigma_rad = 0.0) {
   const Eigen::Isometry2d T = Eigen::Translation2d(pose.x_m, pose.y_m) * Eigen::Rotation2Dd(pose.yaw_rad);
   const int step = std::max(1, options.column_step);
   const std::vector<double> reach = FreeReachM(observation.columns, 3 * step, ranging, options);
+  const double free_reach = HeadingReachM(heading_sigma_rad, options.free_lateral_m);
+  const double hit_reach = HeadingReachM(heading_sigma_rad, options.hit_lateral_m);
   std::vector<RayEnd> rays;
   const auto add_columns = [&](const ColumnRanges& c, bool hit) {
     for (size_t u = 0; u < c.range_m.size(); u += step) {
       if (!std::isfinite(c.range_m[u])) continue;
       double margin = FreeMarginM(c, u, ranging, options);
       if (u < reach.size()) margin = std::max(margin, c.range_m[u] - reach[u]);
-      rays.push_back({T * RangePointXY(c.origin_xy_m, c.range_m[u], c.bearing_rad[u]), hit, margin});
+      // Against the length the grid clears from (a longer ray is cut at max_range_m).
+      margin = std::max(margin, std::min(c.range_m[u], options.max_range_m) - free_reach);
+      const bool placed = c.range_m[u] <= hit_reach;  // else the obstacle may be anywhere sideways
+      rays.push_back({T * RangePointXY(c.origin_xy_m, c.range_m[u], c.bearing_rad[u]), hit && placed, margin});
     }
   };
   if (options.points == MapPoints::kSegments) {
@@ -105,8 +117,10 @@ std::vector<RayEnd> RaysOf(const StepPerception::Observation& observation, const
     for (size_t i = 0; i < f.range_m.size(); ++i) {
       if (!std::isfinite(f.range_m[i])) continue;
       const double sigma = i < f.sigma_m.size() && std::isfinite(f.sigma_m[i]) ? f.sigma_m[i] : 0.0;
-      rays.push_back({T * RangePointXY(f.origin_xy_m, f.range_m[i], f.bearing_rad[i]), true,
-                      std::max(0.0, options.free_margin_sigmas) * sigma});
+      const double margin = std::max(std::max(0.0, options.free_margin_sigmas) * sigma,
+                                     std::min(f.range_m[i], options.max_range_m) - free_reach);
+      rays.push_back({T * RangePointXY(f.origin_xy_m, f.range_m[i], f.bearing_rad[i]), f.range_m[i] <= hit_reach,
+                      margin});
     }
   } else {
     for (const ColumnRanges& c : observation.columns) add_columns(c, true);
@@ -358,7 +372,8 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
       s.pose = step_pose(k);
       s.segments = observations[k].fused;
       s.origin_world = Eigen::Vector2d(s.pose.x_m, s.pose.y_m) + Eigen::Rotation2Dd(s.pose.yaw_rad) * camera_xy;
-      s.rays = RaysOf(observations[k], s.pose, perception.ranger().ranging(), options);
+      s.heading_sigma_rad = options.oracle ? 0.0 : headings.heading_sigma_rad[k];
+      s.rays = RaysOf(observations[k], s.pose, perception.ranger().ranging(), options, s.heading_sigma_rad);
       {
         const ScopedStageTimer timer(&result.timing, "grid");
         result.grid.InsertScan(s.origin_world, s.rays);
@@ -368,6 +383,10 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
         AddSightings(*target_finder, down[k], Head::kDown, &observations[k].down_rows_px, s, options, result.sightings);
         AddSightings(*target_finder, up[k], Head::kUp, &observations[k].up_rows_px, s, options, result.sightings);
       }
+      // Scan matching aligns later stations to the hits the grid took: those
+      // of an uncertain heading's far rays would pull them askew.
+      // Scan matching aligns later stations to the hits the grid took: those
+      // of an uncertain heading's far rays would pull them askew.
       for (const Eigen::Vector2d& p : HitPoints(s.rays, s.origin_world, options.max_range_m)) map_points.push_back(p);
       result.steps.push_back(std::move(s));
     }

@@ -98,6 +98,16 @@ struct MapperOptions {
   // short of it (the larger of its pixel-noise sigma and its method's expected
   // error): an overshooting range must not clear the obstacle's own cells.
   double free_margin_sigmas = 2.0;
+  // A step's rays clear the floor only as far as one standard deviation of its
+  // heading (the loop correction's, core/scan_poses.h) moves them
+  // free_lateral_m sideways, and mark an obstacle only as far as it moves them
+  // hit_lateral_m: after a turn that nothing measured (a command is good to
+  // about 3 degrees) and no closed loop, the far floor is not where the ray
+  // says. Scan matching aligns later stations to the hits kept. 0: no limit
+  // (the default: measured in docs/mapper.md, it trades false free space for
+  // far obstacles left out; 0.10 and 0.15 are the values measured there).
+  double free_lateral_m = 0.0;
+  double hit_lateral_m = 0.0;
   FloorSegmentationOptions floor = RobustFloorSegmentation();  // ObstacleMethod::kFloor
   ColumnRangerOptions ranging;      // bearing mode, stereo matching, row noise
   OccupancyGridOptions grid;
@@ -130,6 +140,9 @@ struct StepResult {
   // The turn to the next step's image that the loop correction was given: the
   // measured one, or the command when nothing was measured (radians).
   double turn_used_rad = std::numeric_limits<double>::quiet_NaN();
+  // Standard deviation of the heading relative to the station's first step
+  // after the loop correction (0: known, or no variances; see free_lateral_m).
+  double heading_sigma_rad = 0.0;
   FusedSegments segments;            // robot frame, from the down camera
   Eigen::Vector2d origin_world = Eigen::Vector2d::Zero();  // ray origin: the down camera
   std::vector<RayEnd> rays;          // world frame

@@ -1,6 +1,7 @@
 #include "core/scan_matching.h"
 
 #include <Eigen/SVD>
+#include <opencv2/core.hpp>
 #include <opencv2/flann.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -63,8 +64,16 @@ IcpResult AlignPoints(const std::vector<Eigen::Vector2d>& source, const std::vec
     target_points.at<float>(static_cast<int>(i), 0) = static_cast<float>(target[i].x());
     target_points.at<float>(static_cast<int>(i), 1) = static_cast<float>(target[i].y());
   }
-  // One k-d tree: in 2-D one is enough, and each extra randomised tree costs a search.
+  // One k-d tree, searched exactly (unlimited checks). FLANN shuffles the
+  // points with OpenCV's thread's random generator when it builds the tree, so
+  // the same scans matched differently from one call to the next (ties between
+  // nearly equidistant points, in float): the tree is built from a fixed
+  // state, and the caller's generator is left as it was.
+  cv::RNG& rng = cv::theRNG();
+  const uint64 caller_state = rng.state;
+  rng.state = 0x5eed;
   cv::flann::Index tree(target_points, cv::flann::KDTreeIndexParams(1));
+  rng.state = caller_state;
   Eigen::Isometry2d total = Eigen::Isometry2d::Identity();
   cv::Mat query(static_cast<int>(source.size()), 2, CV_32F), indices, distances;
   std::vector<Eigen::Vector2d> from, to;
@@ -77,7 +86,7 @@ IcpResult AlignPoints(const std::vector<Eigen::Vector2d>& source, const std::vec
       query.at<float>(static_cast<int>(i), 0) = static_cast<float>(p.x());
       query.at<float>(static_cast<int>(i), 1) = static_cast<float>(p.y());
     }
-    tree.knnSearch(query, indices, distances, 1, cv::flann::SearchParams(16));
+    tree.knnSearch(query, indices, distances, 1, cv::flann::SearchParams(-1, 0.0f, false));
     from.clear();
     to.clear();
     double squared = 0.0;

@@ -1,5 +1,6 @@
 #include "core/scan_poses.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/camera_model.h"
@@ -32,6 +33,12 @@ LoopCorrectedHeadings CorrectLoop(const std::vector<StepRotation>& steps) {
     s.yaw_rad -= out.loop_residual_rad * share;
   }
   out.heading_rad = ChainHeadings(corrected);
+  out.heading_sigma_rad.assign(steps.size(), 0.0);
+  double partial = 0.0;
+  for (size_t k = 1; k < steps.size() && weighted; ++k) {
+    partial += steps[k - 1].variance_rad2;
+    out.heading_sigma_rad[k] = std::sqrt(std::max(0.0, partial - partial * partial / total_variance));
+  }
   return out;
 }
 

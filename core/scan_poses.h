@@ -18,6 +18,11 @@ struct LoopCorrectedHeadings {
   std::vector<double> heading_rad;  // per step, relative to step 0 (heading_rad[0] = 0)
   double loop_residual_rad = 0.0;   // measured sum minus the nearest whole number of turns
   int turns = 0;                    // whole turns the measured sum is closest to
+  // Per step, the standard deviation of heading_rad[k] given the steps'
+  // variances and the closed turn: the sum of the first k variances V_k less
+  // V_k^2 / V (V their total), the variance of a partial sum of independent
+  // errors whose whole sum is known. All 0 without variances.
+  std::vector<double> heading_sigma_rad;
 };
 
 // `steps` holds N rotations for N images: k -> k + 1 for k < N - 1 and the

@@ -27,6 +27,7 @@ rovio_add_test(floor_segmentation_test floor_segmentation_test.cc rovio::dataset
 rovio_add_test(edge_boundary_test edge_boundary_test.cc rovio::datasets)
 rovio_add_test(head_agreement_test head_agreement_test.cc rovio::core)
 rovio_add_test(free_space_test free_space_test.cc rovio::core)
+rovio_add_test(thin_uprights_test thin_uprights_test.cc rovio::datasets)
 rovio_add_test(ranging_test ranging_test.cc rovio::datasets)
 rovio_add_test(rotation_estimation_test rotation_estimation_test.cc rovio::datasets)
 rovio_add_test(occupancy_grid_test occupancy_grid_test.cc rovio::datasets)

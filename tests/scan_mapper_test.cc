@@ -224,6 +224,34 @@ TEST_F(CleanScanTest, OracleAndCommandedModesRun) {
   for (const StepResult& s : oracle.steps) EXPECT_NEAR(s.pose.x_m, s.truth->x_m, 1e-9);
 }
 
+TEST_F(CleanScanTest, NoRayClearsOrMarksFartherThanItsHeadingAllows) {
+  // With a lateral tolerance of 2 mm, one standard deviation of a heading
+  // (a few hundredths of a degree here) moves a ray that far sideways within
+  // a few metres: each ray may clear only up to free_lateral_m / sigma and mark
+  // an obstacle only within hit_lateral_m / sigma of its camera.
+  MapperOptions options;
+  options.free_lateral_m = 0.002;
+  options.hit_lateral_m = 0.003;
+  const MapResult map = MapScan(*dataset_, *params_, *params_path_, options);
+  int limited = 0;
+  for (const StepResult& s : map.steps) {
+    if (s.step > 0) EXPECT_GT(s.heading_sigma_rad, 0.0) << "station " << s.station << " step " << s.step;
+    if (!(s.heading_sigma_rad > 0.0)) continue;
+    const double free_reach = options.free_lateral_m / s.heading_sigma_rad;
+    const double hit_reach = options.hit_lateral_m / s.heading_sigma_rad;
+    // Ranges are measured from each head's camera, the grid's rays start at
+    // the down camera: they differ by the up camera's 1.5 cm further forward.
+    constexpr double kCameras = 0.02;
+    for (const RayEnd& ray : s.rays) {
+      const double range = (ray.end_xy - s.origin_world).norm();
+      EXPECT_LE(std::min(range, options.max_range_m) - ray.free_margin_m, free_reach + kCameras);
+      if (ray.hit) EXPECT_LE(range, hit_reach + kCameras);
+      limited += range > free_reach + kCameras;
+    }
+  }
+  EXPECT_GT(limited, 0);  // the limit did cut some rays
+}
+
 // A copy of the dataset to break.
 fs::path CopyDataset(const fs::path& from, const std::string& name) {
   const fs::path to = fs::temp_directory_path() / (name + "_" + std::to_string(getpid()));

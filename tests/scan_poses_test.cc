@@ -1,6 +1,7 @@
 // Loop closure of a 360-degree scan and 2D scan matching, against hand-made cases.
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -45,6 +46,25 @@ TEST(CorrectLoopTest, LostTurnStaysLost) {
   EXPECT_NEAR(out.heading_rad[6], out.heading_rad[5], 1e-12);
 }
 
+TEST(CorrectLoopTest, HeadingSigmaIsAPartialSumsVarianceGivenTheClosedTurn) {
+  // Variances 1, 1, 2 (x 1e-4 rad^2), total 4: heading 1 has 1 - 1/4 = 0.75,
+  // heading 2 has 2 - 4/4 = 1 (worked by hand); heading 0 is the reference.
+  const std::vector<StepRotation> steps = {{DegToRad(120.0), 1e-4}, {DegToRad(120.0), 1e-4}, {DegToRad(120.0), 2e-4}};
+  const LoopCorrectedHeadings out = CorrectLoop(steps);
+  ASSERT_EQ(out.heading_sigma_rad.size(), 3u);
+  EXPECT_DOUBLE_EQ(out.heading_sigma_rad[0], 0.0);
+  EXPECT_NEAR(out.heading_sigma_rad[1], std::sqrt(0.75e-4), 1e-12);
+  EXPECT_NEAR(out.heading_sigma_rad[2], std::sqrt(1e-4), 1e-12);
+  // A closing step that says nothing (a huge variance) leaves the chain's own sums.
+  std::vector<StepRotation> open = steps;
+  open.push_back({DegToRad(0.0), 1e6});
+  const LoopCorrectedHeadings chained = CorrectLoop(open);
+  EXPECT_NEAR(chained.heading_sigma_rad[3], std::sqrt(4e-4), 1e-6);
+  // Without variances there is nothing to tell.
+  EXPECT_EQ(CorrectLoop(std::vector<StepRotation>(3, StepRotation{DegToRad(120.0), 0.0})).heading_sigma_rad,
+            std::vector<double>(3, 0.0));
+}
+
 TEST(CorrectLoopTest, RefusesTooFewSteps) { EXPECT_THROW(CorrectLoop({StepRotation{}}), InputError); }
 
 std::vector<Eigen::Vector2d> RoomOutline() {
@@ -82,6 +102,21 @@ TEST(AlignPointsTest, RecoversAKnownOffset) {
   EXPECT_NEAR(result.transform.translation().y(), -0.08, 0.005);
   EXPECT_NEAR(RadToDeg(std::atan2(result.transform.linear()(1, 0), result.transform.linear()(0, 0))), 4.0, 0.2);
   EXPECT_LT(result.rms_m, 0.012);
+}
+
+TEST(AlignPointsTest, LeavesOpenCVsRandomGeneratorAsItWas) {
+  // The k-d tree is built from a fixed state (so the same scans always match
+  // alike); the caller's generator must not notice.
+  std::vector<Eigen::Vector2d> target = RoomOutline();
+  std::vector<Eigen::Vector2d> source;
+  for (const Eigen::Vector2d& p : target) source.push_back(p + Eigen::Vector2d(0.05, -0.03));
+  cv::theRNG().state = 12345;
+  const IcpResult first = AlignPoints(source, target);
+  EXPECT_EQ(cv::theRNG().state, 12345u);
+  cv::theRNG().state = 777;
+  const IcpResult second = AlignPoints(source, target);
+  EXPECT_EQ(cv::theRNG().state, 777u);
+  EXPECT_TRUE(first.transform.isApprox(second.transform, 0.0));
 }
 
 TEST(AlignPointsTest, RefusesWhenThereIsNoOverlap) {
