@@ -5,8 +5,11 @@
 #include <iostream>
 
 #include "apps/calibrate_command.h"
+#include "apps/capture_command.h"
 #include "apps/classify_command.h"
+#include "apps/command_exit.h"
 #include "apps/evaluate_command.h"
+#include "apps/explore_command.h"
 #include "apps/fit_curve_command.h"
 #include "apps/intrinsics_command.h"
 #include "apps/provenance.h"
@@ -15,6 +18,7 @@
 #include "apps/synth_command.h"
 #include "apps/train_colors_command.h"
 #include "core/error.h"
+#include "robot/rovio_client.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Rovio Workbench: calibration and evaluation for camera-only robot mapping.", "rovio"};
@@ -29,6 +33,8 @@ int main(int argc, char** argv) {
   rovio::RegisterEvaluateCommand(app);
   rovio::RegisterReportCommand(app);
   rovio::RegisterSimServerCommand(app);
+  rovio::RegisterCaptureCommand(app);
+  rovio::RegisterExploreCommand(app);
   rovio::RememberCommandLine(argc, argv);
   try {
     app.parse(argc, argv);
@@ -45,6 +51,13 @@ int main(int argc, char** argv) {
   } catch (const rovio::InputError& e) {
     std::cerr << "rovio: " << e.what() << "\n";
     return 2;
+  } catch (const rovio::CommandExit& e) {
+    if (*e.what()) std::cerr << "rovio: " << e.what() << "\n";
+    return e.code();
+  } catch (const rovio::RovioError& e) {
+    // The robot failed or went away: the message names it, the request and the failure.
+    std::cerr << "rovio: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "rovio: internal error: " << e.what() << "\n";
     return 1;

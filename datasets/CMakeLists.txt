@@ -34,6 +34,7 @@ file(CONFIGURE OUTPUT "${embedded_cc}" CONTENT "${embedded_text}" @ONLY)
 
 add_library(rovio_datasets
   builtin_data.cc
+  calibration_placement.cc
   ${embedded_cc}
   renderer.cc
   scene.cc

@@ -21,6 +21,7 @@
 #include "core/camera_model.h"
 #include "core/dataset.h"
 #include "datasets/builtin_data.h"
+#include "datasets/calibration_placement.h"
 #include "datasets/renderer.h"
 
 namespace rovio {
@@ -107,9 +108,7 @@ Scene SceneWithObjects(const Scene& base, const Json& objects, const std::string
 void PlanCalibration(const Scene& world, const RobotParams& robot, const SynthOptions& options,
                      std::mt19937_64& rng, Plan& plan, const RenderOptions& render) {
   // The obstacle faces the robot square on; the distance grid is that of the down head.
-  const std::vector<double> distances = {0.10, 0.125, 0.15, 0.175, 0.20, 0.25, 0.30, 0.35, 0.40, 0.45,
-                                         0.50, 0.60, 0.70, 0.80, 0.90, 1.00, 1.15, 1.30, 1.45, 1.60,
-                                         1.80, 2.00, 2.25, 2.50, 2.75, 3.00, 3.25, 3.50};
+  const std::vector<double>& distances = SynthCalibrationDistancesM();
   const Json room = {{"type", "room"}, {"x_m", {-1.5, 7.0}}, {"y_m", {-3.0, 3.0}}, {"height_m", 2.4},
                      {"material", world.FindMaterial("wall_paint") >= 0 ? "wall_paint" : "wall_white"}};
   for (size_t i = 0; i < distances.size(); ++i) {
@@ -150,46 +149,13 @@ void PlanChessboard(const Scene& world, const RobotParams& robot, const SynthOpt
                     std::mt19937_64& rng, Plan& plan, const RenderOptions& render) {
   const Board board;  // 9 x 6 inner corners, 25 mm
   plan.dataset.board = board;
-  const Eigen::Vector2d panel_size = ChessboardPanelSize(board.cols, board.rows, board.square_m);
-  const double width = panel_size.x(), height = panel_size.y();
   const Head head = Head::kUp;  // higher above the floor: more room for the board
-  const CameraModel camera(robot.camera, robot.width, robot.height);
-  const Eigen::Isometry3d camera_to_world = RobotToWorld(Pose2D{}) * CameraToRobot(robot.head(head));
   constexpr int kPoses = 28;
   for (int pose = 0; pose < kPoses; ++pose) {
-    Shape panel;
-    bool found = false;
-    for (int attempt = 0; attempt < 5000 && !found; ++attempt) {
-      const double z = Uniform(rng, 0.3, 0.6);
-      const double u = Uniform(rng, 0.3, 0.7) * robot.width, v = Uniform(rng, 0.3, 0.7) * robot.height;
-      const Eigen::Vector3d centre((u - robot.camera.cx) / robot.camera.fx * z,
-                                   (v - robot.camera.cy) / robot.camera.fy * z, z);
-      // Tilt directions go round the circle over the poses and tilts are large:
-      // what pins down the principal point in a lens calibration.
-      const double phi = 2.0 * kPi * pose / kPoses + DegToRad(Uniform(rng, -10, 10));
-      const Eigen::Vector3d tilt_axis(std::cos(phi), std::sin(phi), 0.0);
-      const Eigen::Matrix3d R = (Eigen::AngleAxisd(DegToRad(Uniform(rng, 25, 50)), tilt_axis) *
-                                 Eigen::AngleAxisd(DegToRad(Uniform(rng, -20, 20)), Eigen::Vector3d::UnitZ()))
-                                    .toRotationMatrix();
-      const Eigen::Vector3d axis_u = R.col(0), axis_v = R.col(1);
-      const Eigen::Vector3d origin = centre - axis_u * width / 2 - axis_v * height / 2;
-      bool ok = true;
-      for (const Eigen::Vector3d& corner : {origin, Eigen::Vector3d(origin + axis_u * width),
-                                            Eigen::Vector3d(origin + axis_v * height),
-                                            Eigen::Vector3d(origin + axis_u * width + axis_v * height)}) {
-        const Eigen::Vector2d px = camera.Project(corner);
-        const Eigen::Vector3d world_corner = camera_to_world * corner;
-        if (corner.z() < 0.1 || px.x() < 10 || px.y() < 10 || px.x() > robot.width - 11 ||
-            px.y() > robot.height - 11 || world_corner.z() < 0.01) {
-          ok = false;
-        }
-      }
-      if (!ok) continue;
-      panel = ChessboardPanel(board.cols, board.rows, board.square_m, camera_to_world * origin,
-                              camera_to_world.linear() * axis_u, camera_to_world.linear() * axis_v);
-      found = true;
-    }
-    if (!found) throw InputError(world.file, "", "no chessboard pose fits this robot's view");
+    const std::optional<ChessboardHold> hold = SampleChessboardHold(robot, head, board, pose, kPoses, 10.0, rng);
+    if (!hold) throw InputError(world.file, "", "no chessboard pose fits this robot's view");
+    // The robot stands at the world's origin: its frame is the world's.
+    Shape panel = ChessboardPanel(board.cols, board.rows, board.square_m, hold->origin, hold->axis_u, hold->axis_v);
     Scene scene = world;
     panel.object = scene.AddObject("chessboard", "panel");
     panel.material = scene.FindMaterial("chessboard");

@@ -209,6 +209,7 @@ cv::Mat RovioClient::Snapshot() {
     if (image.empty()) throw ReplyFormatError("the JPEG does not decode");
     CheckSize(image);
   });
+  ++snapshots_taken_;
   return image;
 }
 

@@ -111,6 +111,8 @@ class RovioClient {
   // One camera frame, BGR. Checked: a JPEG (not an HTML page), complete, and of
   // the size of the resolution last set or reported (any Rovio size before that).
   cv::Mat Snapshot();
+  // Snapshots returned so far (their order: a simulator's truth log lines, when no request was retried).
+  int snapshots_taken() const { return snapshots_taken_; }
 
   RovioReport GetReport();
 
@@ -155,6 +157,7 @@ class RovioClient {
   // Shared by the threads that may use one client.
   std::atomic<int> resolution_{-1};  // last set or reported; -1 unknown
   std::atomic<unsigned> snapshot_counter_{0};
+  std::atomic<int> snapshots_taken_{0};
 };
 
 }  // namespace rovio

@@ -12,6 +12,13 @@ function(rovio_add_test name source)
                ENVIRONMENT_MODIFICATION "ROVIO_SOURCE_DIR=set:${PROJECT_SOURCE_DIR}")
 endfunction()
 
+# The longest test first: ctest -j starts tests in this order, and it mostly
+# waits on the simulated robot, so it overlaps the others instead of running last.
+rovio_add_test(explore_cli_test explore_cli_test.cc rovio::robot rovio::eval)
+add_dependencies(explore_cli_test rovio)  # runs `rovio explore`
+# Capturing datasets from a Rovio (robot/capture), against the simulator.
+rovio_add_test(capture_cli_test capture_cli_test.cc rovio::robot rovio::calib)
+add_dependencies(capture_cli_test rovio)  # runs `rovio capture` and `rovio calibrate`
 rovio_add_test(json_fields_test json_fields_test.cc rovio::core)
 rovio_add_test(robot_params_test robot_params_test.cc rovio::core)
 rovio_add_test(dataset_test dataset_test.cc rovio::core)

@@ -117,12 +117,13 @@ class ScopedEnvironment {
   std::string name_;
 };
 
-// Runs `binary ARGS` with stdin from /dev/null; the captured output goes through files in `scratch`.
+// Runs `binary ARGS` with stdin from `input` (/dev/null: none); the captured output goes through files in `scratch`.
 inline CommandResult RunCommand(const std::filesystem::path& binary, const std::string& args,
-                                const std::filesystem::path& scratch) {
+                                const std::filesystem::path& scratch,
+                                const std::filesystem::path& input = "/dev/null") {
   const std::filesystem::path out = scratch / ".stdout.txt", err = scratch / ".stderr.txt";
   const std::string command = ShellQuote(binary.string()) + " " + args + " >" + ShellQuote(out.string()) + " 2>" +
-                              ShellQuote(err.string()) + " </dev/null";
+                              ShellQuote(err.string()) + " <" + ShellQuote(input.string());
   const int status = std::system(command.c_str());
   CommandResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
