@@ -24,6 +24,7 @@ struct CalibrateArgs {
   double hfov_deg = std::numeric_limits<double>::quiet_NaN();
   bool fix_heights = false;
   bool no_chessboard = false;
+  bool no_priors = false;
   bool quiet = false;
 };
 
@@ -47,7 +48,8 @@ std::string Summary(const CalibrationResult& r, const CalibrateArgs& args) {
   std::string s = "calibrated " + r.params.robot + " from " + r.dataset_dir + "\n";
   s += "  camera fx " + FixedDigits(r.params.camera.fx, 2) + " fy " + FixedDigits(r.params.camera.fy, 2) + " cx " +
        FixedDigits(r.params.camera.cx, 2) + " cy " + FixedDigits(r.params.camera.cy, 2) + " px (" +
-       (r.lens ? "chessboard, RMS " + FixedDigits(r.lens->rms_px, 3) + " px" : std::string("from the floor fit")) + ")\n";
+       (r.lens ? "chessboard, RMS " + FixedDigits(r.lens->rms_px, 3) + " px" : std::string("no chessboard")) +
+       "; focal length from the " + r.focal_source + ")\n";
   for (Head h : {Head::kDown, Head::kUp}) {
     const FloorHeadFit& f = r.floor.head(h);
     s += std::string("  ") + HeadName(h) + " head: height " + FixedDigits(f.height_m * 1000, 1) + " mm" +
@@ -57,6 +59,11 @@ std::string Summary(const CalibrationResult& r, const CalibrateArgs& args) {
          FixedDigits(f.rms_px, 3) + " px\n";
   }
   s += "  hfov " + FixedDigits(r.params.hfov_deg, 2) + " deg (" + HfovSourceName(r.hfov.source) + ")\n";
+  std::string from_priors;
+  for (const FloorParameterInfo& i : r.floor.parameter_info) {
+    if (i.source != "data") from_priors += " " + i.name + " (" + FixedDigits(100.0 * (1.0 - i.data_share), 0) + " %)";
+  }
+  if (!from_priors.empty()) s += "  leaning on the height priors:" + from_priors + "\n";
   s += "  " + std::to_string(r.rejected.size()) + (r.base_rows.empty() ? " points" : " frames") +
        " rejected (reasons in the report)\n";
   for (size_t b = 0; b < r.comparison.bands.size(); ++b) {
@@ -95,15 +102,20 @@ void RegisterCalibrateCommand(CLI::App& app) {
   cmd->add_flag("--no-chessboard", args->no_chessboard,
                 "Ignore the chessboard frames: the focal length comes from the floor fit (principal point at "
                 "the image centre, no lens distortion)");
+  cmd->add_flag("--no-priors", args->no_priors,
+                "No soft priors on the heads' heights (3.5 in / 6.0 in +- 5 mm): the rows alone, which without a "
+                "chessboard or --hfov-deg barely separate the focal length from the heights");
   cmd->add_option("--points", args->points,
                   "Hand-recorded points CSV (distance_m,head,row[,row_up]) instead of the frames' base rows");
   CLI::Option* hfov = cmd->add_option("--hfov-deg", args->hfov_deg,
-                                      "Horizontal field of view, degrees (instead of measuring it)");
+                                      "Horizontal field of view, degrees, measured by hand: fixes fx (and fy, "
+                                      "square pixels unless a chessboard says otherwise)");
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
   cmd->callback([args, hfov]() {
     CheckOutputs(*args);
     CalibrationOptions options;
     options.fix_heights = args->fix_heights;
+    if (args->no_priors) options.height_prior_sigma_m = 0.0;
     options.use_chessboard = !args->no_chessboard;
     options.points_csv = args->points;
     if (hfov->count() > 0) options.hfov_deg = args->hfov_deg;

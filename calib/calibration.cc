@@ -88,6 +88,15 @@ RobotParams NominalRobot(const std::string& name, cv::Size size, const std::opti
   return p;
 }
 
+// fx from a field of view (a pinhole's 2 atan(width / (2 fx))), fy following
+// through the camera's fx / fy.
+void SetFocalLengthFromHfov(double hfov_deg, RobotParams* params) {
+  const double fx = 0.5 * params->width / std::tan(DegToRad(0.5 * hfov_deg));
+  params->camera.fy *= fx / params->camera.fx;
+  params->camera.fx = fx;
+  params->hfov_deg = hfov_deg;
+}
+
 // Placements from the frames' base rows: one per calibration step.
 std::vector<DistanceSample> SamplesFromBaseRows(const std::vector<BaseRow>& rows) {
   std::map<int, DistanceSample> by_step;
@@ -423,11 +432,24 @@ Json FloorFitJson(const FloorModelFit& f) {
                          {"predicted_px", r.predicted_px},
                          {"residual_px", r.residual_px}});
   }
-  Json covariance = Json::array();
-  for (int i = 0; i < f.covariance.rows(); ++i) {
-    Json row = Json::array();
-    for (int j = 0; j < f.covariance.cols(); ++j) row.push_back(f.covariance(i, j));
-    covariance.push_back(row);
+  const auto matrix = [](const Eigen::MatrixXd& m) {
+    Json out = Json::array();
+    for (int i = 0; i < m.rows(); ++i) {
+      Json row = Json::array();
+      for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+      out.push_back(row);
+    }
+    return out;
+  };
+  Json pinning = Json::array();
+  for (const FloorParameterInfo& i : f.parameter_info) {
+    pinning.push_back({{"name", i.name},
+                       {"value", i.value},
+                       {"stderr", i.stderr_value},
+                       {"stderr_data_only", i.stderr_data_only},
+                       {"prior_sigma", i.prior_sigma},
+                       {"data_share", i.data_share},
+                       {"source", i.source}});
   }
   return {{"model", "flat-floor pinhole per head (core camera model, lens included)"},
           {"params",
@@ -442,7 +464,11 @@ Json FloorFitJson(const FloorModelFit& f) {
           {"rms_px", f.rms_px},
           {"iterations", f.iterations},
           {"parameter_names", f.parameter_names},
-          {"covariance", covariance},
+          {"covariance", matrix(f.covariance)},
+          {"covariance_data_only", f.covariance_data_only.size() > 0 ? matrix(f.covariance_data_only) : Json(nullptr)},
+          {"priors", f.priors_used},
+          {"row_sigma_px", f.row_sigma_px},
+          {"parameters", pinning},
           {"degenerate", f.degenerate},
           {"degenerate_reason", f.degenerate_reason},
           {"residuals", residuals}};
@@ -562,7 +588,7 @@ Json BuildReport(const CalibrationResult& r, const CalibrationOptions& options) 
   for (const BaseRow& b : r.base_rows) {
     base_rows.push_back({{"id", b.frame_id}, {"head", HeadName(b.head)}, {"distance_m", b.distance_m},
                          {"split", b.split}, {"obstacle", b.obstacle}, {"ok", b.ok}, {"row_px", b.row_px},
-                         {"column_px", b.column_px}, {"spread_px", b.spread_px}, {"edge_fraction", b.edge_fraction},
+                         {"column_px", b.column_px}, {"spread_px", b.spread_px}, {"slope", b.slope}, {"edge_fraction", b.edge_fraction},
                          {"contrast_grey", b.contrast_grey}, {"reason", b.reason}});
   }
   Json rejected = Json::array();
@@ -700,7 +726,35 @@ CalibrationResult Calibrate(const std::string& dataset_dir, const CalibrationOpt
   const cv::Size size = r.lens ? cv::Size(r.lens->width, r.lens->height) : DatasetImageSize(dataset);
   RobotParams base = NominalRobot(dataset.name, size, r.lens, UpAheadOfDownM(dataset));
 
-  // 2. Base rows (or points).
+  // 2. The field of view, where it is known before the floor: given by the
+  // user, the chessboard's, or self-calibrated from the scan. A given or
+  // self-calibrated one fixes fx (and fy through the lens's fx / fy, 1 without
+  // a chessboard), so that the parameter file's fx and hfov never disagree.
+  bool focal_from_hfov = false;
+  std::string scan_hfov_failure;
+  if (user_hfov) {
+    r.hfov = *user_hfov;
+    focal_from_hfov = true;
+  } else if (r.lens) {
+    r.hfov = HfovFromFocalLength(r.lens->camera.fx, size.width);
+    r.hfov.source = HfovSource::kChessboard;
+  } else if (HasClosedScanTurn(dataset)) {
+    Say(options, "calibrate: field of view from the scan's closed turn");
+    try {
+      r.hfov = HfovFromScan(dataset, base, {}, options.progress);
+      focal_from_hfov = true;
+    } catch (const InputError& e) {
+      // The field of view is one output among many: fall back, and say why.
+      scan_hfov_failure = e.what();
+      Say(options, "calibrate: warning: " + scan_hfov_failure + "; focal length from the floor fit instead");
+    }
+  }
+  if (focal_from_hfov) SetFocalLengthFromHfov(r.hfov.hfov_deg, &base);
+  r.focal_source = r.lens && !focal_from_hfov ? "chessboard"
+                   : focal_from_hfov         ? std::string("field of view (") + HfovSourceName(r.hfov.source) + ")"
+                                             : "floor fit";
+
+  // 3. Base rows (or points).
   std::vector<DistanceSample> samples;
   if (!points.empty()) {
     samples = SamplesFromPoints(points);
@@ -715,10 +769,12 @@ CalibrationResult Calibrate(const std::string& dataset_dir, const CalibrationOpt
   std::vector<DistanceSample> train, test;
   for (const DistanceSample& s : samples) (s.split == "test" ? test : train).push_back(s);
 
-  // 3. Flat floor on the train split: rows out of order, then outliers, rejected.
+  // 4. Flat floor on the train split: rows out of order, then outliers, rejected.
   FloorFitOptions floor_options;
-  floor_options.fit_focal_length = !r.lens;
+  floor_options.fit_focal_length = !r.lens && !focal_from_hfov;
   floor_options.fix_heights = options.fix_heights;
+  floor_options.height_prior_sigma_m = options.height_prior_sigma_m;
+  floor_options.unmodelled_k1_sigma = r.lens ? 0.0 : options.unmodelled_k1_sigma;
   if (points.empty()) {
     for (std::vector<DistanceSample>* part : {&train, &test}) {
       for (const std::string& id : OrderBreakingObservations(ObservationsOf(*part))) {
@@ -770,26 +826,12 @@ CalibrationResult Calibrate(const std::string& dataset_dir, const CalibrationOpt
   const RuntimeChoice choice = ChooseRuntimeModels(r.comparison, r.models, DownMetresPerPixel(r.params));
   r.runtime_models = choice.per_band;
 
-  // 5. Field of view.
-  if (user_hfov) {
-    r.hfov = *user_hfov;
-  } else if (r.lens) {
-    r.hfov = HfovFromFocalLength(r.lens->camera.fx, size.width);
-    r.hfov.source = HfovSource::kChessboard;
-  } else if (HasClosedScanTurn(dataset)) {
-    Say(options, "calibrate: field of view from the scan's closed turn");
-    try {
-      r.hfov = HfovFromScan(dataset, r.params, {}, options.progress);
-    } catch (const InputError& e) {
-      // The field of view is one output among many: fall back, and say why.
-      r.hfov = HfovFromFocalLength(r.params.camera.fx, size.width);
-      r.hfov.detail += " (the scan could not self-calibrate it: " + std::string(e.what()) + ")";
-      Say(options, "calibrate: warning: " + std::string(e.what()) + "; field of view from the focal length instead");
-    }
-  } else {
+  // The field of view from the fitted focal length when nothing gave it.
+  if (!r.lens && !focal_from_hfov) {
     r.hfov = HfovFromFocalLength(r.params.camera.fx, size.width);
+    if (!scan_hfov_failure.empty()) r.hfov.detail += " (the scan could not self-calibrate it: " + scan_hfov_failure + ")";
   }
-  r.params.hfov_deg = r.hfov.hfov_deg;
+  r.params.hfov_deg = PinholeHfovDeg(r.params.camera.fx, r.params.width);
 
   // 6. The parameter file's sections.
   r.predicted_errors_down = PredictRangeErrors(r.floor, r.params, Head::kDown, kErrorDistancesM, r.floor.rms_px);
@@ -814,7 +856,9 @@ CalibrationResult Calibrate(const std::string& dataset_dir, const CalibrationOpt
       {"dataset", dataset.dir},
       {"dataset_name", dataset.name},
       {"points", options.points_csv.empty() ? Json(nullptr) : Json(options.points_csv)},
-      {"lens", r.lens ? "chessboard" : "none (focal length from the floor fit)"},
+      {"lens", r.lens ? "chessboard" : "none"},
+      {"focal_length", r.focal_source},
+      {"height_prior_sigma_m", options.fix_heights ? Json(nullptr) : Json(options.height_prior_sigma_m)},
       {"hfov", HfovSourceName(r.hfov.source)},
       {"fix_heights", options.fix_heights},
       {"placements_used", train.size()},

@@ -11,7 +11,9 @@
 //   4. the second paper's curves (calib/curve_fit.h) and the leave-one-distance-
 //      out comparison of every model (calib/model_comparison.h): the method the
 //      runtime should use in each distance band;
-//   5. the field of view (calib/hfov_calibration.h);
+//   5. the field of view (calib/hfov_calibration.h): given, the chessboard's, or
+//      self-calibrated from a scan before the floor fit, where it fixes fx;
+//      else the fitted focal length's;
 //   6. the test split ranged with the result and compared with the papers'
 //      figures; a synthetic dataset's truth compared, for a person (never used).
 //
@@ -48,7 +50,13 @@ struct CalibrationOptions {
   bool fix_heights = false;     // heights held at 3.5 in / 6.0 in
   bool use_chessboard = true;   // false: --no-chessboard (focal length from the floor fit)
   std::string points_csv;       // non-empty: hand-recorded points instead of the frames' base rows
-  std::optional<double> hfov_deg;  // user-given field of view
+  std::optional<double> hfov_deg;  // user-given field of view: fixes fx
+  // Soft prior on the heads' heights around 3.5 in / 6.0 in (calib/floor_model_fit.h); 0: none (--no-priors).
+  double height_prior_sigma_m = kHeightPriorSigmaM;
+  // Without a chessboard the lens is not modelled: the rows far from the image
+  // centre weigh less (FloorFitOptions::unmodelled_k1_sigma; a webcam's barrel
+  // k1 is -0.1 to -0.2). Unused with a chessboard.
+  double unmodelled_k1_sigma = 0.15;
   // The base rows come from core's edge finder as the runtime mapper runs it
   // (MapperBaseRowOptions): on each pixel's strongest colour channel, and only
   // edges with something other than floor above them (a tiled floor's grout
@@ -107,6 +115,7 @@ struct CalibrationResult {
   std::string dataset_dir;
   std::optional<LensCalibration> lens;
   HfovCalibration hfov;
+  std::string focal_source;  // "chessboard" | "field of view (user)" | "field of view (scan)" | "floor fit"
   std::vector<BaseRow> base_rows;       // empty with --points
   std::vector<DistanceSample> samples;  // every placement kept (train and test)
   std::vector<RejectedFrame> rejected;

@@ -81,9 +81,12 @@ ReportTable ParametersTable(const CalibrationResult& r) {
   const CameraIntrinsics& c = r.params.camera;
   const bool lens = r.lens.has_value();
   const std::string lens_from = lens ? "chessboard (" + std::to_string(r.lens->views.size()) + " views)" : "";
-  const double fx_se = lens ? r.lens->standard_errors.fx : r.floor.fy_stderr_px * c.fx / c.fy;
-  const double fy_se = lens ? r.lens->standard_errors.fy : r.floor.fy_stderr_px;
-  const std::string focal_from = lens ? lens_from : "flat-floor fit (fx / fy kept)";
+  const bool lens_focal = r.focal_source == "chessboard";
+  const double fx_se = lens_focal ? r.lens->standard_errors.fx : r.floor.fy_stderr_px * c.fx / c.fy;
+  const double fy_se = lens_focal ? r.lens->standard_errors.fy : r.floor.fy_stderr_px;
+  const std::string focal_from = r.focal_source == "floor fit" ? "flat-floor fit (fx / fy kept)"
+                                 : r.focal_source == "chessboard" ? lens_from
+                                                                  : r.focal_source + ", fx fixed";
   t.rows.push_back({"fx", FixedOrDash(c.fx, 2), FixedOrDash(fx_se, 2), "px", focal_from});
   t.rows.push_back({"fy", FixedOrDash(c.fy, 2), FixedOrDash(fy_se, 2), "px", focal_from});
   t.rows.push_back({"cx", FixedOrDash(c.cx, 2), lens ? FixedOrDash(r.lens->standard_errors.cx, 2) : "–", "px",
@@ -129,6 +132,29 @@ ReportTable HeadsTable(const CalibrationResult& r) {
   t.note = "Flat-floor fit on the train split: " + std::to_string(r.floor.iterations) + " iterations, overall RMS " +
            FixedOrDash(r.floor.rms_px, 3) + " px" + (r.floor.degenerate ? " (degenerate: " + r.floor.degenerate_reason + ")" : "") +
            ".";
+  return t;
+}
+
+// What the rows pinned and what the priors supplied (calib/floor_model_fit.h FloorParameterInfo).
+ReportTable PinningTable(const CalibrationResult& r) {
+  ReportTable t = MakeTable("pinning", "What the rows measured and what the priors supplied (flat-floor fit)");
+  t.columns = {"parameter", "value", "± with priors", "± rows alone", "prior ±", "data share", "source"};
+  for (const FloorParameterInfo& i : r.floor.parameter_info) {
+    const bool angle = i.name.find("pitch") != std::string::npos;
+    const bool metres = i.name.find("height") != std::string::npos;
+    const auto show = [&](double v) {
+      return angle ? FixedOrDash(RadToDeg(v), 3) + " deg" : metres ? Mm(v, 2) + " mm" : FixedOrDash(v, 2) + " px";
+    };
+    t.rows.push_back({i.name, show(i.value), show(i.stderr_value),
+                      std::isfinite(i.stderr_data_only) ? show(i.stderr_data_only) : "not determined",
+                      std::isfinite(i.prior_sigma) ? show(i.prior_sigma) : "–",
+                      FixedOrDash(100.0 * i.data_share, 0) + " %", i.source});
+  }
+  t.note = r.floor.priors_used
+               ? "Soft priors on the heights (3.5 in / 6.0 in). Data share: the variance with the priors over the "
+                 "variance from the rows alone, the part of each parameter's information the rows gave. Rows weighed "
+                 "by a noise of " + FixedOrDash(r.floor.row_sigma_px, 3) + " px."
+               : "No priors: every parameter comes from the rows.";
   return t;
 }
 
@@ -231,6 +257,7 @@ ReportSection FitSection(const CalibrationResult& r, const GnuplotOptions& gnupl
       (r.floor.down.height_fixed ? " (heights held at 3.5 in / 6.0 in)." : " and heights."));
   s.tables.push_back(ParametersTable(r));
   s.tables.push_back(HeadsTable(r));
+  s.tables.push_back(PinningTable(r));
   s.tables.push_back(CurvesTable(r));
   s.figures.push_back(BaseRowFigure(r, gnuplot));
   return s;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "core/camera_model.h"
@@ -77,19 +78,34 @@ bool RowAhead(const FixedCamera& k, const T& fy, const T& pitch, const T& height
   return ProjectOffset(k, fy, pitch, r, &u, v);
 }
 
+// (measured row - model row) / row_sigma: whitened, so that the priors' residuals
+// weigh against the rows' by their noise.
 struct BaseRowResidual {
-  BaseRowResidual(const FixedCamera& camera, double distance_m, double row_px)
-      : camera(camera), distance_m(distance_m), row_px(row_px) {}
+  BaseRowResidual(const FixedCamera& camera, double distance_m, double row_px, double row_sigma_px)
+      : camera(camera), distance_m(distance_m), row_px(row_px), row_sigma_px(row_sigma_px) {}
   template <typename T>
   bool operator()(const T* fy, const T* pitch, const T* height, T* residual) const {
     T v;
     if (!RowAhead(camera, fy[0], pitch[0], height[0], distance_m, &v)) return false;
-    residual[0] = T(row_px) - v;
+    residual[0] = (T(row_px) - v) / row_sigma_px;
     return true;
   }
   FixedCamera camera;
   double distance_m;
   double row_px;
+  double row_sigma_px;
+};
+
+// (value - prior) / sigma: a Gaussian prior on one parameter.
+struct PriorResidual {
+  PriorResidual(double prior, double sigma) : prior(prior), sigma(sigma) {}
+  template <typename T>
+  bool operator()(const T* value, T* residual) const {
+    residual[0] = (value[0] - prior) / sigma;
+    return true;
+  }
+  double prior;
+  double sigma;
 };
 
 // The five parameters, each its own block so that any may be held constant.
@@ -143,6 +159,119 @@ std::vector<int> FreeParameters(const FloorModelFit& fit) {
     }
   }
   return free;
+}
+
+// The free parameters' indices, in kParameterNames' order.
+std::vector<int> FreeParameterIndices(const FloorFitOptions& options) {
+  std::vector<int> free;
+  if (options.fit_focal_length) free.push_back(kFy);
+  free.push_back(kPitchDown);
+  free.push_back(kPitchUp);
+  if (!options.fix_heights) {
+    free.push_back(kHeightDown);
+    free.push_back(kHeightUp);
+  }
+  return free;
+}
+
+// A clean synthetic set's rows fit to a hundredth of a pixel; weighing them as
+// if they were exact would let them override any prior for nothing.
+constexpr double kMinRowSigmaPx = 0.05;
+
+// The unmodelled lens's error of one row (FloorFitOptions::unmodelled_k1_sigma),
+// from the measured row, so that the weights stay fixed during a solve.
+double LensModelErrorPx(const FloorFitOptions& options, const FixedCamera& camera, const std::array<double, 5>& p,
+                        const FloorObservation& o) {
+  if (!(options.unmodelled_k1_sigma > 0.0)) return 0.0;
+  const double y = (o.row_px - camera.cy) / p[kFy];
+  return options.unmodelled_k1_sigma * std::abs(y * y * y) * p[kFy];
+}
+
+// The rows' residuals (and, with `priors`, the heights' priors) on the five
+// blocks of `p`, the fixed ones held constant.
+void AddFloorProblem(const std::vector<FloorObservation>& observations, const std::array<FixedCamera, 2>& cameras,
+                     const FloorFitOptions& options, double row_sigma_px, bool priors, std::array<double, 5>* p,
+                     ceres::Problem* problem) {
+  std::array<double, 5>& q = *p;
+  for (double& value : q) problem->AddParameterBlock(&value, 1);
+  for (const FloorObservation& o : observations) {
+    auto* cost = new ceres::AutoDiffCostFunction<BaseRowResidual, 1, 1, 1, 1>(
+        new BaseRowResidual(cameras[HeadIndex(o.head)], o.distance_m, o.row_px,
+                            std::hypot(row_sigma_px, LensModelErrorPx(options, cameras[HeadIndex(o.head)], *p, o))));
+    problem->AddResidualBlock(cost, nullptr, &q[kFy], &q[PitchIndex(o.head)], &q[HeightIndex(o.head)]);
+  }
+  for (Head head : {Head::kDown, Head::kUp}) {
+    if (priors) {
+      auto* cost = new ceres::AutoDiffCostFunction<PriorResidual, 1, 1>(
+          new PriorResidual(options.nominal_height_m[HeadIndex(head)], options.height_prior_sigma_m));
+      problem->AddResidualBlock(cost, nullptr, &q[HeightIndex(head)]);
+    }
+    problem->SetParameterLowerBound(&q[HeightIndex(head)], 0, 1e-3);
+    problem->SetParameterLowerBound(&q[PitchIndex(head)], 0, DegToRad(-80.0));
+    problem->SetParameterUpperBound(&q[PitchIndex(head)], 0, DegToRad(80.0));
+    if (options.fix_heights) problem->SetParameterBlockConstant(&q[HeightIndex(head)]);
+  }
+  problem->SetParameterLowerBound(&q[kFy], 0, 1.0);
+  if (!options.fit_focal_length) problem->SetParameterBlockConstant(&q[kFy]);
+}
+
+// The row noise sigma that makes the rows' chi-square, each weighed by
+// sigma^2 + its lens model error^2, equal to `dof` (a fixed-point iteration;
+// with no lens term it is RMS over dof), at least kMinRowSigmaPx.
+double EstimateRowSigmaPx(const std::vector<FloorObservation>& observations, const std::array<FixedCamera, 2>& cameras,
+                          const FloorFitOptions& options, const std::array<double, 5>& p, double dof) {
+  std::vector<double> squares, lens_squares;
+  for (const FloorObservation& o : observations) {
+    const FixedCamera& k = cameras[HeadIndex(o.head)];
+    squares.push_back(std::pow(o.row_px - RowOf(k, p, o.head, o.distance_m), 2));
+    lens_squares.push_back(std::pow(LensModelErrorPx(options, k, p, o), 2));
+  }
+  double variance = 1.0;
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    double chi2 = 0.0;
+    for (size_t i = 0; i < squares.size(); ++i) chi2 += squares[i] / (variance + lens_squares[i]);
+    variance = std::max(kMinRowSigmaPx * kMinRowSigmaPx, variance * chi2 / dof);
+  }
+  return std::sqrt(variance);
+}
+
+// (J^T J)^-1 of the free parameters at *p, of the rows weighed by row_sigma_px
+// (and the priors when `priors`); nothing when J is rank-deficient.
+std::optional<Eigen::MatrixXd> FloorCovariance(const std::vector<FloorObservation>& observations,
+                                               const std::array<FixedCamera, 2>& cameras,
+                                               const FloorFitOptions& options, double row_sigma_px, bool priors,
+                                               const std::vector<int>& free, std::array<double, 5>* p) {
+  ceres::Problem problem;
+  AddFloorProblem(observations, cameras, options, row_sigma_px, priors, p, &problem);
+  ceres::Covariance::Options covariance_options;
+  covariance_options.algorithm_type = ceres::DENSE_SVD;
+  covariance_options.null_space_rank = -1;  // report rank deficiency rather than hide it
+  ceres::Covariance covariance(covariance_options);
+  std::vector<std::pair<const double*, const double*>> blocks;
+  for (int i : free) {
+    for (int j : free) {
+      if (j >= i) blocks.emplace_back(&(*p)[i], &(*p)[j]);
+    }
+  }
+  if (!covariance.Compute(blocks, &problem)) return std::nullopt;
+  const int n = static_cast<int>(free.size());
+  Eigen::MatrixXd out(n, n);
+  for (int a = 0; a < n; ++a) {
+    for (int b = a; b < n; ++b) {
+      double value = 0.0;
+      covariance.GetCovarianceBlock(&(*p)[free[a]], &(*p)[free[b]], &value);
+      out(a, b) = out(b, a) = value;
+    }
+  }
+  return out;
+}
+
+// A rank-deficient problem can still give a finite but huge covariance: not
+// conditioned when the condition number is beyond any use.
+bool Conditioned(const Eigen::MatrixXd& covariance) {
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(covariance);
+  const double largest = svd.singularValues()(0), smallest = svd.singularValues()(covariance.rows() - 1);
+  return smallest > 0.0 && largest / smallest <= 1e16;
 }
 
 }  // namespace
@@ -273,35 +402,41 @@ FloorModelFit FitFloorModel(const std::vector<FloorObservation>& observations, c
     p[HeightIndex(head)] = h;
   }
 
-  ceres::Problem problem;
-  for (double& value : p) problem.AddParameterBlock(&value, 1);
-  for (const FloorObservation& o : observations) {
-    auto* cost = new ceres::AutoDiffCostFunction<BaseRowResidual, 1, 1, 1, 1>(
-        new BaseRowResidual(cameras[HeadIndex(o.head)], o.distance_m, o.row_px));
-    problem.AddResidualBlock(cost, nullptr, &p[kFy], &p[PitchIndex(o.head)], &p[HeightIndex(o.head)]);
-  }
-  problem.SetParameterLowerBound(&p[kFy], 0, 1.0);
-  for (Head head : {Head::kDown, Head::kUp}) {
-    problem.SetParameterLowerBound(&p[HeightIndex(head)], 0, 1e-3);
-    problem.SetParameterLowerBound(&p[PitchIndex(head)], 0, DegToRad(-80.0));
-    problem.SetParameterUpperBound(&p[PitchIndex(head)], 0, DegToRad(80.0));
-    if (options.fix_heights) problem.SetParameterBlockConstant(&p[HeightIndex(head)]);
-  }
-  if (!options.fit_focal_length) problem.SetParameterBlockConstant(&p[kFy]);
-
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
-  solver_options.max_num_iterations = options.max_iterations;
-  solver_options.function_tolerance = 1e-15;
-  solver_options.gradient_tolerance = 1e-15;
-  solver_options.parameter_tolerance = 1e-14;
-  solver_options.num_threads = 1;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &problem, &summary);
-
+  const std::vector<int> free = FreeParameterIndices(options);
+  const bool priors = options.height_prior_sigma_m > 0.0 && !options.fix_heights;
+  const bool weighted = priors || options.unmodelled_k1_sigma > 0.0;
   FloorModelFit fit;
-  fit.iterations = static_cast<int>(summary.iterations.size());
   fit.focal_fitted = options.fit_focal_length;
+  fit.priors_used = priors;
+  fit.parameters = static_cast<int>(free.size());
+  for (int i : free) fit.parameter_names.push_back(kParameterNames[i]);
+
+  // Without priors or lens term the rows' weight does not matter: one solve
+  // with unit weights, the covariance scaled by the residual variance
+  // afterwards. Else the rows are weighed by their noise, estimated from the
+  // previous solve's residuals (the priors counted as observations), and
+  // solved again.
+  double row_sigma_px = 1.0;
+  ceres::Solver::Summary summary;
+  const int solves = weighted ? 3 : 1;
+  for (int solve = 0; solve < solves; ++solve) {
+    ceres::Problem problem;
+    AddFloorProblem(observations, cameras, options, row_sigma_px, priors, &p, &problem);
+    ceres::Solver::Options solver_options;
+    solver_options.linear_solver_type = ceres::DENSE_QR;
+    solver_options.max_num_iterations = options.max_iterations;
+    solver_options.function_tolerance = 1e-15;
+    solver_options.gradient_tolerance = 1e-15;
+    solver_options.parameter_tolerance = 1e-14;
+    solver_options.num_threads = 1;
+    ceres::Solve(solver_options, &problem, &summary);
+    fit.iterations += static_cast<int>(summary.iterations.size());
+    if (!summary.IsSolutionUsable()) break;
+    if (weighted) {
+      const int dof = std::max(1, static_cast<int>(observations.size()) + (priors ? 2 : 0) - fit.parameters);
+      row_sigma_px = EstimateRowSigmaPx(observations, cameras, options, p, dof);
+    }
+  }
   fit.camera = base.camera;
   fit.camera.fy = p[kFy];
   fit.camera.fx = base.camera.fx / base.camera.fy * p[kFy];
@@ -340,56 +475,49 @@ FloorModelFit FitFloorModel(const std::vector<FloorObservation>& observations, c
     h.rms_px = std::sqrt(head_squares[HeadIndex(head)] / std::max(1, h.observations));
   }
 
-  // Standard errors: (J^T J)^-1 scaled by the residual variance s^2 = SSR / (n - P).
-  std::vector<int> free;
-  if (options.fit_focal_length) free.push_back(kFy);
-  free.push_back(kPitchDown);
-  free.push_back(kPitchUp);
-  if (!options.fix_heights) {
-    free.push_back(kHeightDown);
-    free.push_back(kHeightUp);
-  }
-  fit.parameters = static_cast<int>(free.size());
-  for (int i : free) fit.parameter_names.push_back(kParameterNames[i]);
-  const double s2 = sum_squares / std::max(1, n - fit.parameters);
-  ceres::Covariance::Options covariance_options;
-  covariance_options.algorithm_type = ceres::DENSE_SVD;
-  covariance_options.null_space_rank = -1;  // report rank deficiency rather than hide it
-  ceres::Covariance covariance(covariance_options);
-  std::vector<std::pair<const double*, const double*>> blocks;
-  for (int i : free) {
-    for (int j : free) {
-      if (j >= i) blocks.emplace_back(&p[i], &p[j]);
-    }
-  }
-  if (covariance.Compute(blocks, &problem)) {
-    fit.covariance.resize(fit.parameters, fit.parameters);
-    for (int a = 0; a < fit.parameters; ++a) {
-      for (int b = a; b < fit.parameters; ++b) {
-        double value = 0.0;
-        covariance.GetCovarianceBlock(&p[free[a]], &p[free[b]], &value);
-        fit.covariance(a, b) = fit.covariance(b, a) = value * s2;
-      }
-    }
-    // A rank-deficient problem can still give a finite but huge covariance:
-    // say so when the condition number of J^T J is beyond any use.
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(fit.covariance);
-    const double largest = svd.singularValues()(0), smallest = svd.singularValues()(fit.parameters - 1);
-    if (!(smallest > 0.0) || largest / smallest > 1e16) {
-      fit.degenerate = true;
-      fit.degenerate_reason = "the covariance is numerically singular: the points do not determine every parameter";
-    }
+  // Standard errors. Without priors: (J^T J)^-1 of the unit-weight rows scaled
+  // by s^2 = SSR / (n - P). With priors: the whitened problem's (J^T J)^-1 as
+  // it is, and the rows alone (the same weights) beside it.
+  fit.row_sigma_px = weighted ? row_sigma_px : std::sqrt(sum_squares / std::max(1, n - fit.parameters));
+  const double scale = weighted ? 1.0 : fit.row_sigma_px * fit.row_sigma_px;
+  std::array<double, 5> at = p;  // the covariance problems' own copy of the solution
+  const std::optional<Eigen::MatrixXd> data_only =
+      FloorCovariance(observations, cameras, options, weighted ? row_sigma_px : 1.0, false, free, &at);
+  const std::optional<Eigen::MatrixXd> with_priors =
+      priors ? FloorCovariance(observations, cameras, options, row_sigma_px, true, free, &at) : data_only;
+  if (data_only) fit.covariance_data_only = *data_only * scale;
+  if (with_priors) {
+    fit.covariance = *with_priors * scale;
   } else {
     fit.degenerate = true;
     fit.degenerate_reason =
         "rank-deficient Jacobian: the points do not determine every parameter (fix the heights or use a chessboard)";
   }
-  const auto stderr_of = [&](int index) {
+  if (with_priors && !Conditioned(fit.covariance)) {
+    fit.degenerate = true;
+    fit.degenerate_reason = "the covariance is numerically singular: the points do not determine every parameter";
+  }
+  if (fit.covariance_data_only.size() > 0 && !Conditioned(fit.covariance_data_only)) fit.covariance_data_only.resize(0, 0);
+  const auto stderr_in = [&](const Eigen::MatrixXd& covariance, int index) {
     for (size_t a = 0; a < free.size(); ++a) {
-      if (free[a] == index && fit.covariance.size() > 0) return std::sqrt(fit.covariance(a, a));
+      if (free[a] == index && covariance.size() > 0) return std::sqrt(covariance(a, a));
     }
     return kNaN;
   };
+  const auto stderr_of = [&](int index) { return stderr_in(fit.covariance, index); };
+  for (int i : free) {
+    FloorParameterInfo info;
+    info.name = kParameterNames[i];
+    info.value = p[i];
+    info.stderr_value = stderr_of(i);
+    info.stderr_data_only = stderr_in(fit.covariance_data_only, i);
+    if (priors && (i == kHeightDown || i == kHeightUp)) info.prior_sigma = options.height_prior_sigma_m;
+    info.data_share = std::isfinite(info.stderr_data_only) && info.stderr_data_only > 0.0
+                          ? std::min(1.0, std::pow(info.stderr_value / info.stderr_data_only, 2))
+                          : 0.0;
+    info.source = info.data_share >= 0.8 ? "data" : info.data_share <= 0.2 ? "priors" : "data and priors";
+    fit.parameter_info.push_back(info);
+  }
   fit.fy_stderr_px = options.fit_focal_length ? stderr_of(kFy) : kNaN;
   for (Head head : {Head::kDown, Head::kUp}) {
     FloorHeadFit& h = head == Head::kDown ? fit.down : fit.up;

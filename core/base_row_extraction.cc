@@ -22,6 +22,35 @@ double RobustSpread(const std::vector<double>& values, double median) {
   return 1.4826 * MedianOfFinite(std::move(deviations));
 }
 
+struct BaseLine {
+  double row_at_centre = 0.0;
+  double slope = 0.0;  // rows per column
+  double spread_px = 0.0;  // robust spread of the rows about the line
+};
+
+// Theil-Sen line through (column, row): the median of the pairwise slopes,
+// then the median intercept. A base seen a little askew (an obstacle not quite
+// square, a camera with some roll) is a sloping line, not a flat run; a few
+// stray edges do not move a median.
+BaseLine FitBaseLine(const std::vector<double>& columns, const std::vector<double>& rows, double centre) {
+  std::vector<double> slopes;
+  slopes.reserve(columns.size() * (columns.size() - 1) / 2);
+  for (size_t i = 0; i < columns.size(); ++i) {
+    for (size_t j = i + 1; j < columns.size(); ++j) {
+      if (columns[j] != columns[i]) slopes.push_back((rows[j] - rows[i]) / (columns[j] - columns[i]));
+    }
+  }
+  BaseLine line;
+  line.slope = slopes.empty() ? 0.0 : MedianOfFinite(std::move(slopes));
+  std::vector<double> intercepts;
+  for (size_t i = 0; i < columns.size(); ++i) intercepts.push_back(rows[i] - line.slope * (columns[i] - centre));
+  line.row_at_centre = MedianOfFinite(intercepts);
+  std::vector<double> residuals;
+  for (double b : intercepts) residuals.push_back(b - line.row_at_centre);
+  line.spread_px = RobustSpread(residuals, 0.0);
+  return line;
+}
+
 // Mean chromaticity (r, g) / (r + g + b) of rows [top, bottom] and columns
 // [first, last] of a BGR image.
 cv::Vec2d MeanChromaticity(const cv::Mat& image, int top, int bottom, int first, int last) {
@@ -49,9 +78,10 @@ BaseRow ExtractBaseRow(const cv::Mat& image, double centre_column, const BaseRow
   const int centre = static_cast<int>(std::lround(centre_column));
   const int first = std::max(0, centre - options.half_width_px);
   const int last = std::min(width - 1, centre + options.half_width_px);
-  std::vector<double> rows, contrasts;
+  std::vector<double> edge_columns, rows, contrasts;
   for (int u = first; u <= last; ++u) {
     if (!std::isfinite(boundary.row_px[u])) continue;
+    edge_columns.push_back(u);
     rows.push_back(boundary.row_px[u]);
     const int v = std::clamp(static_cast<int>(std::lround(boundary.row_px[u])), 0, image.rows - 1);
     const double gx = boundary.edges.dx.at<short>(v, u), gy = boundary.edges.dy.at<short>(v, u);
@@ -64,11 +94,19 @@ BaseRow ExtractBaseRow(const cv::Mat& image, double centre_column, const BaseRow
                   " central columns have an edge (needs " + FixedDigits(100.0 * options.min_edge_fraction, 0) + " %)";
     return base;
   }
-  const double median = MedianOfFinite(rows);
-  base.spread_px = RobustSpread(rows, median);
+  const BaseLine line = FitBaseLine(edge_columns, rows, centre_column);
+  const double median = line.row_at_centre;
+  base.spread_px = line.spread_px;
+  base.slope = line.slope;
   if (base.spread_px > options.max_spread_px) {
     base.reason = "no clean edge: the central columns' lowest edges spread " + FixedDigits(base.spread_px, 1) +
-                  " px (at most " + FixedDigits(options.max_spread_px, 1) + "): not one straight base";
+                  " px about their best line (at most " + FixedDigits(options.max_spread_px, 1) +
+                  "): not one straight base";
+    return base;
+  }
+  if (std::abs(base.slope) > options.max_slope) {
+    base.reason = "no clean edge: the lowest edge slopes " + FixedDigits(base.slope, 3) + " rows per column (at most " +
+                  FixedDigits(options.max_slope, 3) + "): not the base of a face square ahead";
     return base;
   }
   base.contrast_grey = MedianOfFinite(contrasts);

@@ -2,7 +2,9 @@
 
 // The obstacle's base row in a calibration frame (an obstacle face square ahead
 // at a known distance): core's edge finder (the second paper's lowest Canny
-// edge, core/edge_boundary.h) over the central columns, and their median. A
+// edge, core/edge_boundary.h) over the central columns, a robust line through
+// them (a real photograph's base is seldom exactly level), and that line's row
+// at the centre column. A
 // frame whose central columns show no clean, straight edge is rejected with the
 // reason, never guessed at: the fits downstream trust every row they get.
 
@@ -26,9 +28,12 @@ struct BaseRowOptions {
   int half_width_px = 32;
   // A clean edge: at least this fraction of those columns has an edge ...
   double min_edge_fraction = 0.8;
-  // ... and their rows agree: robust spread (1.4826 x median absolute
-  // deviation) at most this many pixels.
+  // ... their rows lie on a line (Theil-Sen): robust spread (1.4826 x median
+  // absolute deviation) about it at most this many pixels ...
   double max_spread_px = 1.5;
+  // ... that slopes at most this many rows per column (about 6 deg; a face
+  // square ahead with a level camera has a level base).
+  double max_slope = 0.1;
   // A base this close to the bottom of the image is the image's edge or the
   // obstacle's face running out of the frame, not a base in view.
   int min_rows_above_bottom = 8;
@@ -54,9 +59,10 @@ struct BaseRow {
   int step = -1;           // the calibration distance index (pairs the two heads)
   std::string split;       // train | test | "" (none)
   std::string obstacle;    // board | box | ""
-  double row_px = std::numeric_limits<double>::quiet_NaN();     // median row, NaN when rejected
+  double row_px = std::numeric_limits<double>::quiet_NaN();     // the line's row at column_px, NaN when rejected
   double column_px = std::numeric_limits<double>::quiet_NaN();  // centre column searched
-  double spread_px = std::numeric_limits<double>::quiet_NaN();  // robust spread of the rows
+  double spread_px = std::numeric_limits<double>::quiet_NaN();  // robust spread of the rows about their line
+  double slope = std::numeric_limits<double>::quiet_NaN();      // of that line, rows per column
   double edge_fraction = 0.0;  // of the central columns with an edge
   double contrast_grey = std::numeric_limits<double>::quiet_NaN();  // median step at the edge, grey levels
   double floor_chroma_difference = std::numeric_limits<double>::quiet_NaN();  // below the edge vs the bottom

@@ -8,7 +8,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -85,6 +87,7 @@ TEST(FloorModelTest, FitRecoversExactGeometry) {
   start.down.pitch_deg = start.up.pitch_deg = 0.0;
   FloorFitOptions lens_known;
   lens_known.fit_focal_length = false;
+  lens_known.height_prior_sigma_m = 0.0;  // the rows alone
   const FloorModelFit fit = FitFloorModel(rows, start, lens_known, "rows");
   EXPECT_FALSE(fit.degenerate) << fit.degenerate_reason;
   EXPECT_EQ(fit.parameters, 4);
@@ -100,7 +103,9 @@ TEST(FloorModelTest, FitRecoversExactGeometry) {
   RobotParams wrong_focal = start;
   wrong_focal.camera.fx *= 0.95;
   wrong_focal.camera.fy *= 0.95;
-  const FloorModelFit all = FitFloorModel(rows, wrong_focal, FloorFitOptions{}, "rows");
+  FloorFitOptions rows_alone;
+  rows_alone.height_prior_sigma_m = 0.0;
+  const FloorModelFit all = FitFloorModel(rows, wrong_focal, rows_alone, "rows");
   EXPECT_EQ(all.parameters, 5);
   EXPECT_NEAR(all.camera.fy, truth.camera.fy, 1e-4);
   EXPECT_NEAR(all.camera.fx / all.camera.fy, truth.camera.fx / truth.camera.fy, 1e-12);  // fx/fy kept
@@ -164,6 +169,7 @@ TEST(FloorModelTest, PredictedErrorIsTheLevelPinholeDerivative) {
   const std::vector<FloorObservation> rows = ExactObservations(robot, {0.5, 0.8, 1.0, 1.5, 2.0, 3.0});
   FloorFitOptions options;
   options.fit_focal_length = false;
+  options.height_prior_sigma_m = 0.0;  // a prior would keep an uncertainty floor
   const FloorModelFit fit = FitFloorModel(rows, robot, options, "rows");
   const std::vector<RangeErrorPrediction> errors = PredictRangeErrors(fit, robot, Head::kDown, {0.6, 1.83}, 0.5);
   for (const RangeErrorPrediction& e : errors) {
@@ -171,6 +177,93 @@ TEST(FloorModelTest, PredictedErrorIsTheLevelPinholeDerivative) {
     EXPECT_NEAR(e.metres_per_px, per_px, 1e-6 * per_px);
     EXPECT_NEAR(e.pixel_noise_m, 0.5 * per_px, 1e-6 * per_px);
     EXPECT_LT(e.parameters_m, 1e-6);  // exact rows: no parameter uncertainty
+  }
+}
+
+// Six placements (0.3-1.8 m) of both heads, the papers' calibration.
+const std::vector<double> kSixDistances = {0.3, 0.6, 0.9, 1.3, 1.6, 1.8};
+
+TEST(FloorModelTest, HeightPriorsPinTheFocalLengthTheRowsAloneCannot) {
+  // The lens known but the focal length free: six placements with 0.5 px of
+  // row noise show mostly fy * h. Over 100 noisy sets, the rows alone put fy
+  // more than 3 % off in many; with the heights' priors (rovio-b's heads are
+  // 3.6 and 4.4 mm from 3.5 in / 6.0 in, within the 5 mm prior) nearly never.
+  const RobotParams truth = LoadRobot("rovio-b");
+  const std::vector<FloorObservation> exact = ExactObservations(truth, kSixDistances);
+  FloorFitOptions rows_alone, with_priors;
+  rows_alone.height_prior_sigma_m = 0.0;
+  std::mt19937 random(11);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  int off_alone = 0, off_priors = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    std::vector<FloorObservation> rows = exact;
+    for (FloorObservation& o : rows) o.row_px += noise(random);
+    const FloorModelFit alone = FitFloorModel(rows, truth, rows_alone, "rows");
+    const FloorModelFit priors = FitFloorModel(rows, truth, with_priors, "rows");
+    off_alone += std::abs(alone.camera.fy / truth.camera.fy - 1.0) > 0.03;
+    off_priors += std::abs(priors.camera.fy / truth.camera.fy - 1.0) > 0.03;
+    ASSERT_TRUE(priors.priors_used);
+    ASSERT_EQ(priors.parameter_info.size(), 5u);
+    // The priors add information: every standard error shrinks; fy's leans on them.
+    for (const FloorParameterInfo& info : priors.parameter_info) {
+      EXPECT_LE(info.stderr_value, info.stderr_data_only * (1 + 1e-9)) << info.name;
+    }
+    EXPECT_EQ(priors.parameter_info[0].name, "fy_px");
+    EXPECT_NE(priors.parameter_info[0].source, "data") << priors.parameter_info[0].data_share;
+  }
+  EXPECT_GT(off_alone, 20);
+  EXPECT_LE(off_priors, 5);
+}
+
+TEST(FloorModelTest, WithTheFocalLengthKnownTheHeightsComeFromTheData) {
+  // fy fixed (a chessboard, or a field of view given): the rows pin the
+  // heights to a fraction of a millimetre, far inside the 5 mm prior.
+  const RobotParams truth = LoadRobot("rovio-b");
+  std::vector<FloorObservation> rows = ExactObservations(truth, kSixDistances);
+  std::mt19937 random(3);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  for (FloorObservation& o : rows) o.row_px += noise(random);
+  FloorFitOptions options;
+  options.fit_focal_length = false;
+  const FloorModelFit fit = FitFloorModel(rows, truth, options, "rows");
+  ASSERT_EQ(fit.parameter_info.size(), 4u);
+  for (const FloorParameterInfo& info : fit.parameter_info) {
+    EXPECT_EQ(info.source, "data") << info.name << " share " << info.data_share;
+  }
+  EXPECT_EQ(fit.parameter_info[2].name, "height_down_m");
+  EXPECT_EQ(fit.parameter_info[2].prior_sigma, kHeightPriorSigmaM);
+  for (Head head : {Head::kDown, Head::kUp}) {
+    EXPECT_NEAR(fit.head(head).height_m, truth.head(head).height_m, 0.002) << HeadName(head);
+  }
+}
+
+TEST(FloorModelTest, UnmodelledLensWeighsTheRowsFarFromTheCentreLess) {
+  // Exact rows through rovio-b's barrel lens (k1 -0.18), fitted without a
+  // chessboard: no distortion and the principal point at the image centre, as
+  // `calibrate --no-chessboard` starts. The far-off-centre rows' distortion,
+  // unmodelled, drags fy down by more than 5 %; weighing each row by the model
+  // error a k1 of +-0.15 would make (k1 y^3 fy) keeps it within 3 %.
+  const RobotParams truth = LoadRobot("rovio-b");
+  std::vector<FloorObservation> rows;
+  for (double d : {0.1, 0.15, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.3, 1.6, 2.0, 2.5, 3.0, 3.5}) {
+    for (Head head : {Head::kDown, Head::kUp}) {
+      const double v = CoreRowAhead(truth, head, d);
+      if (v < truth.height - 8) rows.push_back({std::string(HeadName(head)) + std::to_string(d), head, d, v});
+    }
+  }
+  RobotParams nominal = truth;
+  nominal.camera.distortion = {0, 0, 0, 0, 0};
+  nominal.camera.cx = 319.5;
+  nominal.camera.cy = 239.5;
+  nominal.camera.fx = nominal.camera.fy = 710.0;
+  FloorFitOptions plain, lens_term;
+  lens_term.unmodelled_k1_sigma = 0.15;
+  const FloorModelFit biased = FitFloorModel(rows, nominal, plain, "rows");
+  const FloorModelFit weighed = FitFloorModel(rows, nominal, lens_term, "rows");
+  EXPECT_GT(std::abs(biased.camera.fy / truth.camera.fy - 1.0), 0.05) << biased.camera.fy;
+  EXPECT_NEAR(weighed.camera.fy / truth.camera.fy, 1.0, 0.03) << weighed.camera.fy;
+  for (Head head : {Head::kDown, Head::kUp}) {
+    EXPECT_NEAR(weighed.head(head).height_m, truth.head(head).height_m, 0.005) << HeadName(head);
   }
 }
 
@@ -271,6 +364,33 @@ TEST(BaseRowTest, FramesWithoutACleanBaseAreRejectedWithTheReason) {
   EXPECT_NE(base.reason.find("spread"), std::string::npos) << base.reason;
 }
 
+TEST(BaseRowTest, ASlopingBaseIsALineNotASpread) {
+  // The face's base runs from row 248 at column 0 to row 280 at column 639
+  // (0.05 rows per column: an obstacle a little askew): across the central 65
+  // columns the rows differ by 3.2 px, yet they are one straight base, whose
+  // row at the centre column is 248 + 0.05 * 319.5 = 263.98 (the floor starts
+  // half a row below the drawn line).
+  cv::Mat image = Bands({{0, {235, 235, 235}}});
+  const double slope = 32.0 / 639.0;
+  for (int u = 0; u < 640; ++u) {
+    const int top = static_cast<int>(std::lround(248.0 + slope * u));
+    image(cv::Range(top, 480), cv::Range(u, u + 1)).setTo(cv::Scalar(150, 110, 100));
+  }
+  const BaseRow base = ExtractBaseRow(image, 319.5);
+  ASSERT_TRUE(base.ok) << base.reason;
+  EXPECT_NEAR(base.slope, slope, 0.01);
+  EXPECT_NEAR(base.row_px, 248.0 + slope * 319.5 - 0.5, 0.6);
+  // Steeper than a face square ahead can be: rejected, saying so.
+  cv::Mat steep = Bands({{0, {235, 235, 235}}});
+  for (int u = 0; u < 640; ++u) {
+    const int top = static_cast<int>(std::lround(100.0 + 0.25 * u));
+    steep(cv::Range(top, 480), cv::Range(u, u + 1)).setTo(cv::Scalar(150, 110, 100));
+  }
+  const BaseRow tilted = ExtractBaseRow(steep, 319.5);
+  EXPECT_FALSE(tilted.ok);
+  EXPECT_NE(tilted.reason.find("slopes"), std::string::npos) << tilted.reason;
+}
+
 // ---------------------------------------------------------------------------
 // Field of view.
 
@@ -359,6 +479,7 @@ TEST(ModelComparisonTest, ExactRowsCrossValidateToZeroForTheGeometricModels) {
   }
   ComparisonOptions options;
   options.floor.fit_focal_length = false;
+  options.floor.height_prior_sigma_m = 0.0;  // exact rows need no prior
   const ModelComparison cv =
       CrossValidate(samples, truth, options, BandsWithEdges({0.6, 1.2, 1.8}), "rows");
   EXPECT_EQ(cv.folds, 12);
@@ -386,6 +507,9 @@ struct RenderCase {
 };
 
 class CalibrationPipelineTest : public ::testing::TestWithParam<RenderCase> {
+ public:
+  static std::string NoisyDatasetDir() { return DatasetDir(false); }
+
  protected:
   static std::string DatasetDir(bool clean) {
     SynthOptions options;
@@ -466,6 +590,114 @@ TEST_P(CalibrationPipelineTest, RecoversRobotBAndRangesTheTestSplitBetterThanThe
 INSTANTIATE_TEST_SUITE_P(RobotB, CalibrationPipelineTest,
                          ::testing::Values(RenderCase{"clean", true}, RenderCase{"noisy", false}),
                          [](const ::testing::TestParamInfo<RenderCase>& info) { return info.param.name; });
+
+// The papers' way: six placements, no chessboard. The noisy rovio-b set's
+// placements at 0.3-1.8 m train; its other placements in 0.25-2.0 m are the
+// test split. A copy in a temporary folder.
+std::string SixPlacementDataset(const std::string& name) {
+  const std::string source = CalibrationPipelineTest::NoisyDatasetDir();
+  Dataset dataset = LoadDataset(source);
+  const fs::path out = fs::temp_directory_path() / ("rovio_six_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(out);
+  fs::create_directories(out / "images");
+  std::map<int, double> down_distance;  // per placement (step)
+  for (const Frame* frame : dataset.FramesOfSet("calibration")) {
+    if (frame->head == Head::kDown) down_distance[*frame->step] = *frame->distance_m;
+  }
+  std::vector<Frame> kept;
+  for (const Frame* calibration : dataset.FramesOfSet("calibration")) {
+    Frame frame = *calibration;
+    const double d = down_distance.at(*frame.step);
+    const bool train = std::any_of(kSixDistances.begin(), kSixDistances.end(),
+                                   [&](double x) { return std::abs(x - d) < 1e-6; });
+    if (!train && (d < 0.25 || d > 2.0)) continue;
+    frame.split = train ? "train" : "test";
+    frame.truth_columns.reset();
+    fs::copy_file(fs::path(source) / frame.image, out / frame.image);
+    kept.push_back(frame);
+  }
+  fs::copy_file(fs::path(source) / *dataset.truth_params, out / *dataset.truth_params);
+  dataset.frames = kept;
+  dataset.dir = out.string();
+  SaveManifest(dataset);
+  return out.string();
+}
+
+// Where the unmodelled lens moves the horizon: its distorted row against the
+// pinhole's, both through the true principal point and focal length.
+double LensShiftAtHorizonPx(const RobotParams& truth, Head head) {
+  RobotParams pinhole = truth;
+  pinhole.camera.distortion = {0, 0, 0, 0, 0};
+  return std::abs(HorizonRowPx(truth, head) - HorizonRowPx(pinhole, head));
+}
+
+TEST(SixPlacementCalibrationTest, TheFieldOfViewGivenFixesTheFocalLength) {
+  const std::string dir = SixPlacementDataset("hfov");
+  const RobotParams truth = LoadRobotParams(dir + "/robot_truth.params.json");
+  CalibrationOptions options;
+  options.use_chessboard = false;
+  options.hfov_deg = truth.hfov_deg;  // measured by hand, as the papers did (48.5 deg for theirs)
+  const CalibrationResult r = Calibrate(dir, options);
+  // fx is the field of view's, and the file's hfov_deg agrees with it.
+  EXPECT_NEAR(r.params.camera.fx, 0.5 * truth.width / std::tan(DegToRad(0.5 * truth.hfov_deg)), 1e-9);
+  EXPECT_NEAR(r.params.hfov_deg, truth.hfov_deg, 1e-9);
+  EXPECT_EQ(r.params.camera.fy, r.params.camera.fx);  // square pixels without a chessboard
+  EXPECT_EQ(r.focal_source, "field of view (user)");
+  EXPECT_NEAR(r.params.camera.fy / truth.camera.fy, 1.0, 0.02);
+  for (Head head : {Head::kDown, Head::kUp}) {
+    EXPECT_NEAR(r.params.head(head).height_m, truth.head(head).height_m, 0.005) << HeadName(head);
+    EXPECT_NEAR(HorizonRowPx(r.params, head), HorizonRowPx(truth, head), 1.0) << HeadName(head);  // the goal
+  }
+  std::cout << "[measured] six placements, hfov given: fy " << r.params.camera.fy << " (true " << truth.camera.fy
+            << "), heights " << r.params.down.height_m * 1000 << " / " << r.params.up.height_m * 1000
+            << " mm, horizons " << HorizonRowPx(r.params, Head::kDown) - HorizonRowPx(truth, Head::kDown) << " / "
+            << HorizonRowPx(r.params, Head::kUp) - HorizonRowPx(truth, Head::kUp) << " px (lens at the horizon "
+            << LensShiftAtHorizonPx(truth, Head::kDown) << " / " << LensShiftAtHorizonPx(truth, Head::kUp)
+            << " px), " << r.rejected.size() << " rejected\n";
+  fs::remove_all(dir);
+}
+
+TEST(SixPlacementCalibrationTest, NothingGivenThePriorsKeepTheFocalLengthClose) {
+  const std::string dir = SixPlacementDataset("priors");
+  const RobotParams truth = LoadRobotParams(dir + "/robot_truth.params.json");
+  CalibrationOptions options;
+  options.use_chessboard = false;
+  const CalibrationResult r = Calibrate(dir, options);
+  EXPECT_EQ(r.focal_source, "floor fit");
+  EXPECT_NEAR(r.params.camera.fy / truth.camera.fy, 1.0, 0.03);
+  EXPECT_NEAR(r.params.hfov_deg, PinholeHfovDeg(r.params.camera.fx, r.params.width), 1e-9);
+  // The report says what leaned on the priors: fy, through the heights.
+  const Json pinned = r.report.at("floor_fit").at("parameters");
+  ASSERT_FALSE(pinned.empty());
+  EXPECT_EQ(pinned[0].at("name"), "fy_px");
+  EXPECT_NE(pinned[0].at("source"), "data");
+  // The rows alone (no priors, the lens's distortion unweighed), as before:
+  // the held-out placements range no better.
+  CalibrationOptions rows_alone = options;
+  rows_alone.height_prior_sigma_m = 0.0;
+  rows_alone.unmodelled_k1_sigma = 0.0;
+  const CalibrationResult old = Calibrate(dir, rows_alone);
+  ASSERT_EQ(r.test_scores.size(), old.test_scores.size());
+  double rms = 0.0, old_rms = 0.0;
+  int count = 0;
+  for (size_t b = 0; b < r.test_scores.size(); ++b) {
+    if (!r.test_scores[b].count("runtime") || !old.test_scores[b].count("runtime")) continue;
+    const BandScore& now = r.test_scores[b].at("runtime");
+    const BandScore& before = old.test_scores[b].at("runtime");
+    rms += now.rms_m * now.rms_m * now.count;
+    old_rms += before.rms_m * before.rms_m * before.count;
+    count += now.count;
+  }
+  ASSERT_GT(count, 4);
+  rms = std::sqrt(rms / count);
+  old_rms = std::sqrt(old_rms / count);
+  EXPECT_LE(rms, old_rms * 1.05 + 0.001);
+  std::cout << "[measured] six placements, nothing given: fy " << r.params.camera.fy << " (rows alone "
+            << old.params.camera.fy << ", true " << truth.camera.fy << "); held-out RMS " << rms * 1000
+            << " mm (rows alone " << old_rms * 1000 << " mm) over " << count << " placements\n";
+  fs::remove_all(dir);
+}
+
 
 }  // namespace
 }  // namespace rovio

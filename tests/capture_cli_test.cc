@@ -134,7 +134,8 @@ TEST_F(CaptureCli, CalibrationPlacedBySimRecoversRobotBHorizonsAndFocalLength) {
   for (Head head : {Head::kDown, Head::kUp}) {
     EXPECT_NEAR(HorizonRowPx(got, head), HorizonRowPx(truth, head), 1.0) << HeadName(head);
   }
-  // Without it (the focal length from the floor fit alone): the horizons still within 1 px.
+  // Without it (the focal length from the floor fit, the heights' priors and
+  // the unmodelled lens weighed): the horizons still within 1 px, fy within 3 %.
   const CommandResult floor_only =
       Run("calibrate " + Out() + " --no-chessboard --out " + ShellQuote(params.string()) + " --quiet");
   ASSERT_EQ(floor_only.code, 0) << floor_only.err;
@@ -142,6 +143,7 @@ TEST_F(CaptureCli, CalibrationPlacedBySimRecoversRobotBHorizonsAndFocalLength) {
   for (Head head : {Head::kDown, Head::kUp}) {
     EXPECT_NEAR(HorizonRowPx(floor, head), HorizonRowPx(truth, head), 1.0) << HeadName(head);
   }
+  EXPECT_NEAR(floor.camera.fy / truth.camera.fy, 1.0, 0.03);
   std::cout << "[measured] chessboard: fx " << got.camera.fx << " fy " << got.camera.fy << ", horizons "
             << HorizonRowPx(got, Head::kDown) - HorizonRowPx(truth, Head::kDown) << " / "
             << HorizonRowPx(got, Head::kUp) - HorizonRowPx(truth, Head::kUp) << " px; floor only: fy "
