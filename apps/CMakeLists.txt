@@ -16,6 +16,9 @@ target_sources(rovio PRIVATE sim_server_command.cc)
 target_link_libraries(rovio PRIVATE rovio::robot)
 # Capturing datasets from a Rovio and exploring with it (robot/, core/): capture, explore.
 target_sources(rovio PRIVATE capture_command.cc explore_command.cc rovio_connection.cc)
+# Importing photographs and labels, checking datasets (datasets/): dataset import-colors|import-calibration|check.
+target_sources(rovio PRIVATE dataset_command.cc)
+target_link_libraries(rovio PRIVATE rovio::dataset_import)
 
 # The lean runtime mapper: rovio::core, and rovio::eval for scan.json's metrics
 # against scene_truth (both OpenCV, Eigen and nlohmann-json only).

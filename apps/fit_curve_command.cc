@@ -1,6 +1,5 @@
 #include "apps/fit_curve_command.h"
 
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -8,6 +7,8 @@
 #include <memory>
 
 #include "calib/curve_fit.h"
+#include "core/atomic_file.h"
+#include "core/delimited_rows.h"
 #include "core/error.h"
 #include "core/json_fields.h"
 
@@ -21,26 +22,6 @@ struct FitCurveArgs {
   double loss_scale = std::numeric_limits<double>::quiet_NaN();
   bool json = false;
 };
-
-std::string Trim(const std::string& text) {
-  const size_t begin = text.find_first_not_of(" \t\r");
-  if (begin == std::string::npos) return "";
-  const size_t end = text.find_last_not_of(" \t\r");
-  return text.substr(begin, end - begin + 1);
-}
-
-// One CSV cell as a finite number; InputError naming the line and the column.
-double ParseCell(const std::string& cell, const std::string& path, const std::string& field) {
-  const std::string text = Trim(cell);
-  double value = 0.0;
-  const char* end = text.data() + text.size();
-  const auto [ptr, error] = std::from_chars(text.data(), end, value);
-  if (text.empty() || error != std::errc() || ptr != end) {
-    throw InputError(path, field, "not a number: \"" + text + "\"");
-  }
-  if (!std::isfinite(value)) throw InputError(path, field, "not a finite number: \"" + text + "\"");
-  return value;
-}
 
 const char* ModelFormula(FitModel model) {
   switch (model) {
@@ -107,38 +88,33 @@ std::string FitTable(const CurveFit& fit, const std::string& loss_name, size_t p
   return text;
 }
 
-// The two-column CSV: header "x,y", then one "X,Y" pair of finite numbers per
-// line (blank lines skipped). InputError naming the file and the line otherwise.
+// The two-column table: an optional header "x,y", then one pair of finite
+// numbers per line, separated by a comma, a tab or spaces; blank lines and '#'
+// comments skipped (core/delimited_rows.h). InputError naming the file, the
+// line and the field otherwise.
 void ReadXyCsv(const std::string& path, std::vector<double>* x, std::vector<double>* y) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open the file");
-  std::string line;
-  int number = 0;
-  bool header = false;
-  while (std::getline(in, line)) {
-    ++number;
-    const std::string text = Trim(line);
-    if (text.empty()) continue;
-    if (!header) {
-      // The header names the columns, so a file of bare numbers (or of other
-      // columns) is refused rather than misread.
-      std::string compact;
-      for (char c : text) {
-        if (c != ' ' && c != '\t') compact += c;
-      }
-      if (compact != "x,y") throw InputError(path, "header", "expected \"x,y\", got \"" + text + "\"");
-      header = true;
-      continue;
+  const std::vector<DelimitedRow> rows = SplitDelimitedRows(ReadFileBytes(path));
+  size_t first = 0;
+  if (!rows.empty() && !IsNumberField(rows.front().fields.front())) {
+    // A header names the columns, so a file of other columns is refused rather than misread.
+    if (rows.front().fields != std::vector<std::string>{"x", "y"}) {
+      throw InputError(path, LineField(rows.front().line),
+                       "expected the header \"x,y\" or numbers, got \"" + JoinFields(rows.front()) + "\"");
     }
-    const size_t comma = text.find(',');
-    const std::string where = "line " + std::to_string(number);
-    if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos) {
-      throw InputError(path, where, "expected two comma-separated values \"x,y\", got \"" + text + "\"");
-    }
-    x->push_back(ParseCell(text.substr(0, comma), path, where + ": x"));
-    y->push_back(ParseCell(text.substr(comma + 1), path, where + ": y"));
+    first = 1;
   }
-  if (!header) throw InputError(path, "header", "expected \"x,y\", got an empty file");
+  for (size_t i = first; i < rows.size(); ++i) {
+    const DelimitedRow& row = rows[i];
+    if (row.fields.size() != 2) {
+      throw InputError(path, LineField(row.line),
+                       "expected two values \"x,y\", got " + std::to_string(row.fields.size()));
+    }
+    x->push_back(ParseNumberField(row.fields[0], path, row.line, "x"));
+    y->push_back(ParseNumberField(row.fields[1], path, row.line, "y"));
+  }
+  if (x->empty()) throw InputError(path, "", "no points (expected lines of \"x,y\")");
 }
 
 }  // namespace
@@ -147,9 +123,11 @@ void RegisterFitCurveCommand(CLI::App& app) {
   auto args = std::make_shared<FitCurveArgs>();
   CLI::App* cmd = app.add_subcommand(
       "fit-curve",
-      "Fit y = f(x) to a two-column CSV (header x,y) with Ceres from an automatic multi-start: exp1, exp2, exp2c "
-      "or a level pinhole.");
-  cmd->add_option("POINTS", args->points, "CSV file: header \"x,y\", then one x,y pair per line")->required();
+      "Fit y = f(x) to a two-column CSV (header x,y optional) with Ceres from an automatic multi-start: exp1, exp2, "
+      "exp2c or a level pinhole.");
+  cmd->add_option("POINTS", args->points,
+                  "CSV file: optional header \"x,y\", then one x,y pair per line (comma, tab or spaces; # comments)")
+      ->required();
   cmd->add_option("--model", args->model,
                   "exp1: a e^(bx); exp2: a e^(bx) + c e^(dx); exp2c: exp2 + e; pinhole: a / (x - b) + c")
       ->required()

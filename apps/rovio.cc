@@ -8,6 +8,7 @@
 #include "apps/capture_command.h"
 #include "apps/classify_command.h"
 #include "apps/command_exit.h"
+#include "apps/dataset_command.h"
 #include "apps/evaluate_command.h"
 #include "apps/explore_command.h"
 #include "apps/fit_curve_command.h"
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
   rovio::RegisterSimServerCommand(app);
   rovio::RegisterCaptureCommand(app);
   rovio::RegisterExploreCommand(app);
+  rovio::RegisterDatasetCommand(app);
   rovio::RememberCommandLine(argc, argv);
   try {
     app.parse(argc, argv);

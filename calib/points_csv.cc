@@ -1,11 +1,7 @@
 #include "calib/points_csv.h"
 
-#include <cerrno>
-#include <cmath>
-#include <cstdlib>
-#include <sstream>
-
 #include "core/atomic_file.h"
+#include "core/delimited_rows.h"
 #include "core/error.h"
 
 namespace rovio {
@@ -13,85 +9,58 @@ namespace {
 
 constexpr const char* kHeader = "distance_m,head,row[,row_up]";
 
-std::string Trim(const std::string& text) {
-  const size_t first = text.find_first_not_of(" \t\r");
-  if (first == std::string::npos) return "";
-  const size_t last = text.find_last_not_of(" \t\r");
-  return text.substr(first, last - first + 1);
+// The header row, when the first row is one (its first field is not a
+// number); whether it names the row_up column. InputError for any other header.
+bool ReadHeader(const DelimitedRow& row, const std::string& file, bool* has_header) {
+  *has_header = !IsNumberField(row.fields.front());
+  if (!*has_header) return row.fields.size() == 4;
+  const bool three = row.fields == std::vector<std::string>{"distance_m", "head", "row"};
+  const bool four = row.fields == std::vector<std::string>{"distance_m", "head", "row", "row_up"};
+  if (!three && !four) {
+    const std::string found = JoinFields(row);
+    throw InputError(
+        file, LineField(row.line),
+        std::string("unknown header: expected \"") + kHeader + "\" (or no header), found \"" + found + "\"");
+  }
+  return four;
 }
 
-std::vector<std::string> SplitFields(const std::string& line) {
-  std::vector<std::string> fields;
-  std::stringstream in(line);
-  std::string field;
-  while (std::getline(in, field, ',')) fields.push_back(Trim(field));
-  if (!line.empty() && line.back() == ',') fields.push_back("");
-  return fields;
-}
-
-std::string Where(int line, const std::string& field) { return "line " + std::to_string(line) + ": " + field; }
-
-// A whole field as a finite number.
-double ParseNumber(const std::string& text, const std::string& file, int line, const std::string& field) {
-  if (text.empty()) throw InputError(file, Where(line, field), "empty field");
-  errno = 0;
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (end != text.c_str() + text.size()) {
-    throw InputError(file, Where(line, field), "\"" + text + "\" is not a number");
+CalibrationPoint ParsePoint(const DelimitedRow& row, bool has_row_up, bool fixed_columns, const std::string& file) {
+  const size_t count = row.fields.size();
+  const bool count_ok = fixed_columns ? count == (has_row_up ? 4u : 3u) : (count == 3 || count == 4);
+  if (!count_ok) {
+    throw InputError(file, LineField(row.line),
+                     std::to_string(count) + " fields, expected " +
+                         (fixed_columns ? std::to_string(has_row_up ? 4 : 3) : std::string("3 or 4")) + " (" + kHeader +
+                         ")");
   }
-  if (!std::isfinite(value) || errno == ERANGE) {
-    throw InputError(file, Where(line, field), "NaN or infinite value \"" + text + "\"");
+  CalibrationPoint p;
+  p.line = row.line;
+  p.distance_m = ParseNumberField(row.fields[0], file, row.line, "distance_m");
+  if (!(p.distance_m > 0.0)) {
+    throw InputError(file, LineField(row.line, "distance_m"), "must be > 0, got " + row.fields[0]);
   }
-  return value;
+  p.head = ParseHead(row.fields[1], file, LineField(row.line, "head"));
+  p.row_px = ParseNumberField(row.fields[2], file, row.line, "row");
+  if (count == 4 && !row.fields[3].empty()) {
+    if (p.head != Head::kDown) {
+      throw InputError(file, LineField(row.line, "row_up"), "only a \"down\" line can carry the up head's row");
+    }
+    p.row_up_px = ParseNumberField(row.fields[3], file, row.line, "row_up");
+  }
+  return p;
 }
 
 }  // namespace
 
 std::vector<CalibrationPoint> ParsePointsCsv(const std::string& text, const std::string& file) {
-  std::stringstream in(text);
-  std::string raw;
-  int line = 0;
-  bool header_seen = false;
-  bool has_row_up = false;
+  const std::vector<DelimitedRow> rows = SplitDelimitedRows(text);
+  if (rows.empty()) throw InputError(file, "", std::string("no points (the file is empty; expected ") + kHeader + ")");
+  bool has_header = false;
+  const bool has_row_up = ReadHeader(rows.front(), file, &has_header);
   std::vector<CalibrationPoint> points;
-  while (std::getline(in, raw)) {
-    ++line;
-    const std::string content = Trim(raw);
-    if (content.empty() || content[0] == '#') continue;
-    const std::vector<std::string> fields = SplitFields(content);
-    if (!header_seen) {
-      const bool three = fields == std::vector<std::string>{"distance_m", "head", "row"};
-      const bool four = fields == std::vector<std::string>{"distance_m", "head", "row", "row_up"};
-      if (!three && !four) {
-        throw InputError(file, "line " + std::to_string(line),
-                         std::string("missing header: expected \"") + kHeader + "\", found \"" + content + "\"");
-      }
-      header_seen = true;
-      has_row_up = four;
-      continue;
-    }
-    const size_t expected = has_row_up ? 4 : 3;
-    if (fields.size() != expected) {
-      throw InputError(file, "line " + std::to_string(line),
-                       std::to_string(fields.size()) + " fields, expected " + std::to_string(expected));
-    }
-    CalibrationPoint p;
-    p.line = line;
-    p.distance_m = ParseNumber(fields[0], file, line, "distance_m");
-    if (!(p.distance_m > 0.0)) throw InputError(file, Where(line, "distance_m"), "must be > 0, got " + fields[0]);
-    p.head = ParseHead(fields[1], file, Where(line, "head"));
-    p.row_px = ParseNumber(fields[2], file, line, "row");
-    if (has_row_up && !fields[3].empty()) {
-      if (p.head != Head::kDown) {
-        throw InputError(file, Where(line, "row_up"), "only a \"down\" line can carry the up head's row");
-      }
-      p.row_up_px = ParseNumber(fields[3], file, line, "row_up");
-    }
-    points.push_back(p);
-  }
-  if (!header_seen) {
-    throw InputError(file, "", std::string("missing header: expected \"") + kHeader + "\" (the file is empty)");
+  for (size_t i = has_header ? 1 : 0; i < rows.size(); ++i) {
+    points.push_back(ParsePoint(rows[i], has_row_up, has_header, file));
   }
   if (points.empty()) throw InputError(file, "", "no points after the header");
   return points;

@@ -13,7 +13,9 @@
 //               image of the same placement (the stereo pixel difference is
 //               row_up - row)
 //
-// Blank lines and lines starting with '#' are skipped. docs/calibration.md.
+// The header is optional (without one, each line holds 3 or 4 fields in this
+// order); blank lines and lines starting with '#' are skipped; commas, tabs or
+// spaces separate the fields (core/delimited_rows.h). docs/calibration.md.
 
 #include <optional>
 #include <string>
@@ -31,7 +33,7 @@ struct CalibrationPoint {
   std::optional<double> row_up_px;
 };
 
-// InputError "FILE: line N: FIELD: problem" for: a missing or wrong header, a
+// InputError "FILE: line N: FIELD: problem" for: a wrong header, a
 // wrong number of fields, a field that is not a number, NaN or infinite
 // values, a non-positive distance, an unknown head, row_up on an "up" line, no
 // points at all.

@@ -7,6 +7,7 @@ add_library(rovio_core
   camera_model.cc
   color_table.cc
   dataset.cc
+  delimited_rows.cc
   edge_boundary.cc
   error.cc
   floor_segmentation.cc

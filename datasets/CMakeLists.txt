@@ -49,3 +49,21 @@ target_link_libraries(rovio_datasets PUBLIC rovio::core Threads::Threads)
 add_custom_command(TARGET rovio_datasets POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E rm -rf "${PROJECT_BINARY_DIR}/test-datasets"
   COMMENT "Emptying the tests' dataset cache")
+
+# Importing real material into datasets (rovio dataset ...): photographs, LabelMe/COCO/mask-folder labels,
+# calibration frames named by distance, and the dataset check. Apart from rovio_datasets, so that changing
+# it leaves the tests' dataset cache alone.
+add_library(rovio_dataset_import
+  calibration_import.cc
+  coco_import.cc
+  coco_rle.cc
+  color_import.cc
+  dataset_check.cc
+  dataset_output.cc
+  label_regions.cc
+  labelme_import.cc
+  mask_folder_import.cc
+  photo_io.cc
+)
+add_library(rovio::dataset_import ALIAS rovio_dataset_import)
+target_link_libraries(rovio_dataset_import PUBLIC rovio::core rovio::calib)

@@ -74,3 +74,7 @@ rovio_add_test(rovio_client_test rovio_client_test.cc rovio::robot)
 rovio_add_test(sim_rovio_load_test sim_rovio_load_test.cc rovio::robot)
 rovio_add_test(sim_server_cli_test sim_server_cli_test.cc rovio::robot)
 add_dependencies(sim_server_cli_test rovio)  # runs `rovio sim-server`
+# Importing real material (datasets/: LabelMe, COCO, mask folders, calibration names and tables, dataset check).
+rovio_add_test(dataset_import_test dataset_import_test.cc rovio::dataset_import)
+rovio_add_test(dataset_cli_test dataset_cli_test.cc rovio::core)
+add_dependencies(dataset_cli_test rovio)  # runs `rovio dataset ...` and `rovio train-colors`

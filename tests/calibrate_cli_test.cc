@@ -131,11 +131,12 @@ TEST_F(CalibrateCli, RowsThatDecreaseWhereTheyMustIncrease) {
                  "rows must grow as the distance shrinks");
 }
 
-TEST_F(CalibrateCli, CsvWithoutItsHeader) {
+TEST_F(CalibrateCli, CsvWithAnUnknownHeader) {
+  // The header is optional, but one naming other columns is refused rather than misread.
   std::string text = GoodPoints();
-  text = text.substr(text.find('\n') + 1);
-  const std::string csv = WritePoints("headless.csv", text);
-  ExpectBadInput(Hand() + " --points " + ShellQuote(csv), csv, "missing header");
+  text = "distance,head,row" + text.substr(text.find('\n'));
+  const std::string csv = WritePoints("misnamed.csv", text);
+  ExpectBadInput(Hand() + " --points " + ShellQuote(csv), csv, "unknown header");
 }
 
 TEST_F(CalibrateCli, ChessboardThatIsNeverFound) {

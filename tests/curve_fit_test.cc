@@ -482,16 +482,25 @@ TEST_F(FitCurveCli, TableWithRobustLoss) {
   EXPECT_NE(r.out.find("rmse"), std::string::npos) << r.out;
 }
 
-TEST_F(FitCurveCli, CsvWithoutHeader) {
-  const std::string path = WriteCsv("bare.csv", "1,2\n2,3\n3,5\n4,8\n");
+TEST_F(FitCurveCli, CsvWithoutHeaderWithCommentsTabsAndSpaces) {
+  const std::string path = WriteCsv("bare.csv", "# distance, row\n1,2\n\n2\t3\n3 5\n  4  8 \n");
+  const CommandResult r = Run("fit-curve " + path + " --model exp1 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(ParseJsonText(r.out, "stdout").at("points"), 4);
+}
+
+TEST_F(FitCurveCli, CsvWithAnotherHeader) {
+  const std::string path = WriteCsv("other.csv", "distance,row\n1,2\n2,3\n3,5\n");
   const std::string err = BadInputLine("fit-curve " + path + " --model exp1 --json");
-  EXPECT_NE(err.find(path + ": header: expected \"x,y\", got \"1,2\""), std::string::npos) << err;
+  EXPECT_NE(err.find(path + ": line 1: expected the header \"x,y\" or numbers, got \"distance,row\""),
+            std::string::npos)
+      << err;
 }
 
 TEST_F(FitCurveCli, NaNValueNamesTheLine) {
   const std::string path = WriteCsv("nan.csv", "x,y\n1,2\n2,3\n3,nan\n4,8\n");
   const std::string err = BadInputLine("fit-curve " + path + " --model exp1 --json");
-  EXPECT_NE(err.find(path + ": line 4: y: not a finite number: \"nan\""), std::string::npos) << err;
+  EXPECT_NE(err.find(path + ": line 4: y: NaN or infinite value: \"nan\""), std::string::npos) << err;
 }
 
 TEST_F(FitCurveCli, TooFewPoints) {
@@ -506,7 +515,7 @@ TEST_F(FitCurveCli, NotANumberAndThreeColumns) {
   EXPECT_NE(err.find(path + ": line 3: x: not a number: \"ten\""), std::string::npos) << err;
   path = WriteCsv("three.csv", "x,y\n1,2,3\n");
   err = BadInputLine("fit-curve " + path + " --model exp1");
-  EXPECT_NE(err.find(path + ": line 2: expected two comma-separated values"), std::string::npos) << err;
+  EXPECT_NE(err.find(path + ": line 2: expected two values \"x,y\", got 3"), std::string::npos) << err;
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "calib/points_csv.h"
+#include "core/delimited_rows.h"
 #include "tests/test_util.h"
 
 namespace rovio {
@@ -43,14 +44,16 @@ TEST(PointsCsvTest, BadFilesNameTheLineAndTheField) {
   const auto error = [](const std::string& text) {
     return ThrowsInputError([&] { ParsePointsCsv(text, "p.csv"); });
   };
-  // No header: the data line itself is named.
-  InputError e = error("0.5,down,234\n");
+  // A header naming other columns: the header line itself is named.
+  InputError e = error("row,head,distance_m\n0.5,down,234\n");
   EXPECT_EQ(e.file(), "p.csv");
   EXPECT_EQ(e.field(), "line 1");
-  EXPECT_NE(e.problem().find("missing header"), std::string::npos) << e.what();
-  EXPECT_NE(error("").problem().find("missing header"), std::string::npos);
-  EXPECT_NE(error("row,head,distance_m\n").problem().find("missing header"), std::string::npos);
+  EXPECT_NE(e.problem().find("unknown header"), std::string::npos) << e.what();
+  EXPECT_NE(error("").problem().find("the file is empty"), std::string::npos);
+  EXPECT_NE(error("# only a comment\n\n").problem().find("the file is empty"), std::string::npos);
   EXPECT_EQ(error("distance_m,head,row\n").problem(), "no points after the header");
+  // Without a header each line has 3 or 4 fields.
+  EXPECT_EQ(error("0.5,down\n").field(), "line 1");
   // NaN and infinite values, anywhere.
   e = error("distance_m,head,row\n0.5,down,nan\n");
   EXPECT_EQ(e.field(), "line 2: row");
@@ -67,6 +70,44 @@ TEST(PointsCsvTest, BadFilesNameTheLineAndTheField) {
   EXPECT_EQ(error("distance_m,head,row\n0,down,200\n").field(), "line 2: distance_m");
   EXPECT_EQ(error("distance_m,head,row,row_up\n0.5,up,200,300\n").field(), "line 2: row_up");
   EXPECT_EQ(error("distance_m,head,row\n0.5,down,\n").field(), "line 2: row");
+}
+
+TEST(PointsCsvTest, HeaderOptionalCommentsAndAnySeparator) {
+  // As people write them: no header, a comment, a blank line, tabs, spaces, a byte-order mark.
+  const std::vector<CalibrationPoint> points = ParsePointsCsv(
+      "\xEF\xBB\xBF# tape measure, head down then up\n"
+      "0.50,down,234.1,363.6\n"
+      "\n"
+      "0.486\tup\t363.6\n"
+      "  1.2   down   160.25  \n",
+      "p.csv");
+  ASSERT_EQ(points.size(), 3u);
+  EXPECT_EQ(points[0].line, 2);
+  EXPECT_EQ(*points[0].row_up_px, 363.6);
+  EXPECT_EQ(points[1].line, 4);
+  EXPECT_EQ(points[1].head, Head::kUp);
+  EXPECT_EQ(points[1].row_px, 363.6);
+  EXPECT_EQ(points[2].distance_m, 1.2);
+  EXPECT_EQ(points[2].row_px, 160.25);
+  // A header separated by tabs.
+  EXPECT_EQ(ParsePointsCsv("distance_m\thead\trow\n0.3\tdown\t312.5\n", "p.csv").size(), 1u);
+  // Errors still name the line and the field, whatever the separator.
+  const InputError e = ThrowsInputError([] { ParsePointsCsv("# c\n0.5 down 20O\n", "p.csv"); });
+  EXPECT_EQ(e.field(), "line 2: row");
+  EXPECT_EQ(e.problem(), "not a number: \"20O\"");
+}
+
+TEST(DelimitedRowsTest, SplitsAtCommasElseTabsElseSpaces) {
+  const std::vector<DelimitedRow> rows = SplitDelimitedRows("a, b,,c\r\n#x\n\n d\t e f \ng   h\n");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].line, 1);
+  EXPECT_EQ(rows[0].fields, (std::vector<std::string>{"a", "b", "", "c"}));
+  EXPECT_EQ(rows[1].line, 4);
+  EXPECT_EQ(rows[1].fields, (std::vector<std::string>{"d", "e f"}));
+  EXPECT_EQ(rows[2].fields, (std::vector<std::string>{"g", "h"}));
+  EXPECT_TRUE(IsNumberField("-1.5e3"));
+  EXPECT_FALSE(IsNumberField("x"));
+  EXPECT_FALSE(IsNumberField(""));
 }
 
 TEST(PointsCsvTest, MissingFileNamesIt) {
