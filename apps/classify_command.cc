@@ -37,7 +37,11 @@ void WritePng(const fs::path& path, const cv::Mat& image) {
 
 std::string TargetText(const Target& t) {
   char text[96];
-  if (t.located) {
+  if (!t.accepted) {
+    // The reason without its numbers (targets.json has them).
+    const std::string reason = t.rejected_because.substr(0, t.rejected_because.find(" ("));
+    std::snprintf(text, sizeof text, "%s? %s", t.blob.class_name.c_str(), reason.c_str());
+  } else if (t.located) {
     std::snprintf(text, sizeof text, "%s %.2f m, %.0f deg", t.blob.class_name.c_str(), t.distance_m, t.bearing_deg);
   } else {
     std::snprintf(text, sizeof text, "%s: not located", t.blob.class_name.c_str());
@@ -51,12 +55,13 @@ cv::Mat Overlay(const cv::Mat& image, const TargetFindingResult& result, const C
   cv::Mat out = TintLabels(image, result.cleaned, colors);
   for (const Target& t : result.targets) {
     const cv::Vec3b c = colors[t.blob.label];
-    const cv::Scalar colour(c[0], c[1], c[2]);
-    cv::rectangle(out, t.blob.box, colour, 2);
+    // A rejected blob (its colour, not its shape) is boxed thin and grey.
+    const cv::Scalar colour = t.accepted ? cv::Scalar(c[0], c[1], c[2]) : cv::Scalar(160, 160, 160);
+    cv::rectangle(out, t.blob.box, colour, t.accepted ? 2 : 1);
     for (const cv::Point2d& p : t.base_px)
       cv::circle(out, cv::Point(cvRound(p.x), cvRound(p.y)), 1, cv::Scalar(255, 0, 255), cv::FILLED);
     const cv::Point centroid(cvRound(t.blob.centroid_px.x), cvRound(t.blob.centroid_px.y));
-    cv::drawMarker(out, centroid, cv::Scalar(255, 255, 255), cv::MARKER_CROSS, 10, 2);
+    if (t.accepted) cv::drawMarker(out, centroid, cv::Scalar(255, 255, 255), cv::MARKER_CROSS, 10, 2);
     const std::string text = TargetText(t);
     int baseline = 0;
     const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.5, 1, &baseline);
@@ -86,12 +91,6 @@ void Run(const ClassifyArgs& args) {
     if (!fs::is_regular_file(path)) throw InputError(path, "", "cannot read image: no such file");
     cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
     if (image.empty()) throw InputError(path, "", "cannot read image (not an image file, or damaged)");
-    if (image.cols != params.width || image.rows != params.height) {
-      throw InputError(path, "",
-                       "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) + ", " +
-                           args.params + " is for " + std::to_string(params.width) + "x" +
-                           std::to_string(params.height));
-    }
     images.push_back(std::move(image));
   }
   if (fs::exists(args.out) && !fs::is_directory(args.out))
@@ -99,8 +98,16 @@ void Run(const ClassifyArgs& args) {
 
   const TargetFinder finder(params, colors);
   std::vector<TargetFindingResult> results;
+  bool said_sizes = false;
   for (size_t i = 0; i < images.size(); ++i) {
     results.push_back(finder.Find(images[i], head));
+    // Said once, not per image: masks and blobs are still written for every image.
+    if (!results.back().geometry && !said_sizes) {
+      said_sizes = true;
+      std::cerr << "classify: " << args.images[i] << ": image is " << images[i].cols << "x" << images[i].rows
+                << ", " << args.params << " is for " << params.width << "x" << params.height
+                << ": target positions skipped for images of another size (masks and blobs are written)\n";
+    }
     if (!args.quiet) {
       std::cerr << "classify: " << args.images[i] << ": " << results.back().targets.size() << " targets\n";
     }
@@ -108,26 +115,35 @@ void Run(const ClassifyArgs& args) {
 
   fs::create_directories(args.out);
   Json files = Json::array();
-  size_t located = 0, found = 0;
+  size_t located = 0, found = 0, rejected = 0;
   for (size_t i = 0; i < images.size(); ++i) {
     const std::string stem = fs::path(args.images[i]).stem().string();
     const TargetFindingResult& r = results[i];
     for (int label = 1; label <= colors.table.class_count(); ++label) {
-      WritePng(fs::path(args.out) / (stem + "." + colors.table.classes()[label - 1] + ".png"),
-               LabelMask(r.labels, label));
+      const std::string name = stem + "." + colors.table.classes()[label - 1];
+      WritePng(fs::path(args.out) / (name + ".png"), LabelMask(r.accepted, label));
+      WritePng(fs::path(args.out) / (name + ".colour.png"), LabelMask(r.labels, label));
     }
     WritePng(fs::path(args.out) / (stem + ".overlay.png"), Overlay(images[i], r, colors.table));
     Json targets = Json::array();
     for (const Target& t : r.targets) {
       targets.push_back(TargetToJson(t));
-      ++found;
+      found += t.accepted;
+      rejected += !t.accepted;
       located += t.located;
     }
-    Json pixels = Json::object();
+    Json pixels = Json::object(), accepted_pixels = Json::object();
     for (int label = 1; label <= colors.table.class_count(); ++label) {
       pixels[colors.table.classes()[label - 1]] = cv::countNonZero(r.labels == label);
+      accepted_pixels[colors.table.classes()[label - 1]] = cv::countNonZero(r.accepted == label);
     }
-    files.push_back({{"image", args.images[i]}, {"stem", stem}, {"class_pixels", pixels}, {"targets", targets}});
+    files.push_back({{"image", args.images[i]},
+                     {"stem", stem},
+                     {"size_px", {images[i].cols, images[i].rows}},
+                     {"positions", r.geometry},
+                     {"class_pixels", pixels},
+                     {"accepted_pixels", accepted_pixels},
+                     {"targets", targets}});
   }
   const Json summary = {{"format", "rovio-targets"},
                         {"version", 1},
@@ -136,8 +152,8 @@ void Run(const ClassifyArgs& args) {
                         {"frame", "robot: x forward, y left, z up, metres, origin on the floor at the rotation centre"},
                         {"images", files}};
   WriteJsonAtomic((fs::path(args.out) / "targets.json").string(), summary);
-  std::cout << "rovio classify: " << images.size() << " images, " << found << " targets (" << located << " located) in "
-            << args.out << "\n";
+  std::cout << "rovio classify: " << images.size() << " images, " << found << " targets (" << located
+            << " located), " << rejected << " blobs rejected by their shape, in " << args.out << "\n";
 }
 
 }  // namespace
@@ -146,8 +162,10 @@ void RegisterClassifyCommand(CLI::App& app) {
   auto args = std::make_shared<ClassifyArgs>();
   CLI::App* cmd = app.add_subcommand(
       "classify",
-      "Classify images with the parameter file's colour table and find the targets: per image DIR/<stem>.<class>.png, "
-      "DIR/<stem>.overlay.png, and DIR/targets.json with the blobs and their positions (docs/colors.md).");
+      "Classify images of any size with the parameter file's colour table and find the targets: per image "
+      "DIR/<stem>.<class>.png (pixels of the targets whose shape passed), DIR/<stem>.<class>.colour.png (the colour "
+      "table's raw mask), DIR/<stem>.overlay.png, and DIR/targets.json with every blob, accepted or rejected with the "
+      "reason, and the positions (only for images of the parameter file's size) (docs/colors.md).");
   cmd->add_option("--params", args->params, "Parameter file with a \"colors\" section (rovio train-colors)")
       ->required();
   cmd->add_option("--out", args->out, "Output folder")->required();
@@ -155,7 +173,9 @@ void RegisterClassifyCommand(CLI::App& app) {
       ->check(CLI::IsMember({"down", "up"}))
       ->capture_default_str();
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
-  cmd->add_option("IMAGE", args->images, "Images (PNG or JPEG) of the parameter file's size")->required();
+  cmd->add_option("IMAGE", args->images,
+                  "Images (PNG or JPEG), of any size; positions only at the parameter file's size")
+      ->required();
   cmd->callback([args]() { Run(*args); });
 }
 

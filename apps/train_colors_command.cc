@@ -13,6 +13,7 @@
 #include "classify/color_report.h"
 #include "classify/color_training.h"
 #include "classify/color_training_report.h"
+#include "classify/target_shape_metrics.h"
 #include "classify/target_truth.h"
 #include "core/atomic_file.h"
 #include "core/color_table.h"
@@ -36,8 +37,9 @@ struct TrainColorsArgs {
   std::string params;
   std::string out;
   std::string report;
-  std::string kernel = "linear";
-  std::string features = "rgb";
+  std::string kernel = "auto";
+  std::string features = "auto";
+  double budget_s = 60.0;
   int bits = 0;  // 0: choose
   size_t cap = 3000;
   size_t cv_cap = 1000;
@@ -61,13 +63,20 @@ std::string Percent(double fraction, int digits = 2) {
 }
 
 std::string Summary(const ColorTrainingResult& r, const TrainColorsArgs& args,
-                    const std::optional<TargetTruthSummary>& positions) {
+                    const std::optional<TargetTruthSummary>& positions,
+                    const std::vector<ShapeCheckEvaluation>& shapes) {
   std::ostringstream out;
   out << "rovio train-colors: " << r.set.images.size() << " colors frames (" << r.set.train.size() << " train / "
       << r.set.test.size() << " test), classes";
   for (const std::string& c : r.set.classes) out << " " << c;
-  out << "\n  SVM " << args.kernel << " on " << args.features << ": C " << r.grid.best.C;
-  if (args.kernel == "rbf") out << ", gamma " << r.grid.best.gamma;
+  if (r.candidates.size() > 1) {
+    int evaluated = 0;
+    for (const ColorCandidate& c : r.candidates) evaluated += c.evaluated;
+    out << "\n  chosen by cross-validation among " << evaluated << " of " << r.candidates.size()
+        << " feature/kernel candidates (" << r.candidates.size() - evaluated << " skipped for the time budget)";
+  }
+  out << "\n  SVM " << SvmKernelName(r.kernel) << " on " << ColorFeaturesName(r.features) << ": C " << r.grid.best.C;
+  if (r.kernel == SvmKernel::kRbf) out << ", gamma " << r.grid.best.gamma;
   out << ", background weight " << r.grid.best.background_weight;
   out << ", " << r.svm->support_vectors() << " support vectors (cross-validation by image, " << r.grid.folds
       << " folds)\n";
@@ -97,6 +106,15 @@ std::string Summary(const ColorTrainingResult& r, const TrainColorsArgs& args,
                   positions->max_error_within_m, positions->mean_error_within_m);
     out << line;
   }
+  for (const ShapeCheckEvaluation& e : shapes) {
+    out << "  shape checks (" << e.frames << " frames): " << e.RejectedOthers() << " of " << e.Others()
+        << " other blobs of a target colour rejected, " << e.LostTargets() << " of " << e.Targets()
+        << " targets lost; accepted-target mask IoU";
+    for (const auto& [name, iou] : e.accepted.iou) out << " " << name << " " << Percent(iou, 1);
+    out << " (colour mask";
+    for (const auto& [name, iou] : e.colour.iou) out << " " << name << " " << Percent(iou, 1);
+    out << ")\n";
+  }
   out << "  wrote " << args.out;
   if (!args.report.empty())
     out << ", " << (fs::path(args.report) / "colors.json").string() << ", "
@@ -125,16 +143,31 @@ void Run(const TrainColorsArgs& args) {
   if (!fs::is_directory(out_folder)) throw InputError(args.out, "--out", "its folder does not exist");
 
   ColorTrainingOptions options;
-  options.kernel = ParseSvmKernel(args.kernel, "", "--kernel");
-  options.features = ParseColorFeatures(args.features, "", "--features");
+  if (args.kernel == "auto") {
+    options.kernel_choices = {SvmKernel::kLinear, SvmKernel::kRbf};
+  } else {
+    options.kernel = ParseSvmKernel(args.kernel, "", "--kernel");
+  }
+  if (args.features == "auto") {
+    options.feature_choices.assign(std::begin(kAllColorFeatures), std::end(kAllColorFeatures));
+  } else {
+    options.features = ParseColorFeatures(args.features, "", "--features");
+  }
+  options.budget_s = args.budget_s;
   if (args.bits > 0) options.bits = args.bits;
   options.cap_per_label = args.cap;
-  options.grid = DefaultGrid(options.kernel);
-  options.grid.cap_per_label = args.cv_cap;
-  options.grid.folds = args.folds;
-  if (!args.c_values.empty()) options.grid.c_values = args.c_values;
-  if (!args.gamma_values.empty()) options.grid.gamma_values = args.gamma_values;
-  if (!args.background_weights.empty()) options.grid.background_weights = args.background_weights;
+  // Each kernel's grid: its defaults, with the caps, folds and any lists given.
+  const auto grid_of = [&](SvmKernel kernel) {
+    GridSearchOptions grid = DefaultGrid(kernel);
+    grid.cap_per_label = args.cv_cap;
+    grid.folds = args.folds;
+    if (!args.c_values.empty()) grid.c_values = args.c_values;
+    if (!args.gamma_values.empty()) grid.gamma_values = args.gamma_values;
+    if (!args.background_weights.empty()) grid.background_weights = args.background_weights;
+    return grid;
+  };
+  options.grid = grid_of(options.kernel);
+  for (SvmKernel kernel : options.kernel_choices) options.kernel_grids[kernel] = grid_of(kernel);
   options.knn_k = args.knn_k;
   options.knn = !args.no_knn;
   options.edge_ignore_px = args.edge_ignore;
@@ -146,10 +179,24 @@ void Run(const TrainColorsArgs& args) {
 
   RobotParams out = params;
   out.sections["colors"] = ColorsSectionToJson(result.section);
+  const TargetFinder finder(params, result.section);
+  // The shape checks against the labels: a blob on its class's mask is a target, any other is not.
+  std::vector<ShapeCheckEvaluation> shapes;
+  if (!result.set.test.empty()) shapes.push_back(EvaluateShapeChecks(dataset, finder, true));
+  shapes.push_back(EvaluateShapeChecks(dataset, finder, false));
+  result.report["shape_checks"] = Json::object();
+  for (const ShapeCheckEvaluation& e : shapes) {
+    result.report["shape_checks"][e.frames == "all" ? "all" : "held_out"] = ShapeCheckEvaluationToJson(e);
+  }
+  if (options.progress) {
+    const ShapeCheckEvaluation& e = shapes.front();
+    options.progress("shape checks (" + e.frames + " frames): " + std::to_string(e.RejectedOthers()) + " of " +
+                     std::to_string(e.Others()) + " other blobs rejected, " + std::to_string(e.LostTargets()) +
+                     " of " + std::to_string(e.Targets()) + " targets lost");
+  }
   // A synthetic dataset knows where its targets are: score the positions too.
   std::optional<TargetTruthSummary> positions;
   if (!dataset.scene_truth.is_null()) {
-    const TargetFinder finder(params, result.section);
     const std::vector<TargetTruthMatch> matches = MatchTargetsToTruth(dataset, finder);
     if (!matches.empty()) {
       result.report["targets"] = TargetTruthToJson(matches, kTargetReportRangeM);
@@ -166,6 +213,7 @@ void Run(const TrainColorsArgs& args) {
     ColorTrainingReportOptions report_options;
     report_options.dataset = dataset.name;
     report_options.picture_png = png;
+    report_options.shape_checks = shapes;
     try {
       document = ColorTrainingReport(result, report_options);
     } catch (const GnuplotError& e) {
@@ -179,7 +227,7 @@ void Run(const TrainColorsArgs& args) {
     WriteReport(document, args.report);
   }
   SaveRobotParams(args.out, out);
-  std::cout << Summary(result, args, positions) << std::flush;
+  std::cout << Summary(result, args, positions, shapes) << std::flush;
 }
 
 }  // namespace
@@ -193,11 +241,16 @@ void RegisterTrainColorsCommand(CLI::App& app) {
   cmd->add_option("DATASET_DIR", args->dataset, "Dataset folder with colors frames and their masks")->required();
   cmd->add_option("--params", args->params, "Input parameter file (its \"colors\" targets are kept)")->required();
   cmd->add_option("--out", args->out, "Output parameter file: the input plus the \"colors\" section")->required();
-  cmd->add_option("--kernel", args->kernel, "SVM kernel")
-      ->check(CLI::IsMember({"linear", "rbf"}))
+  cmd->add_option("--kernel", args->kernel, "SVM kernel; auto: chosen by cross-validation")
+      ->check(CLI::IsMember({"linear", "rbf", "auto"}))
       ->capture_default_str();
-  cmd->add_option("--features", args->features, "Colour features")
-      ->check(CLI::IsMember({"rgb", "hsv", "chroma"}))
+  cmd->add_option("--features", args->features,
+                  "Colour features (nrgb: normalised rgb); auto: chosen by cross-validation")
+      ->check(CLI::IsMember({"rgb", "hsv", "chroma", "nrgb", "auto"}))
+      ->capture_default_str();
+  cmd->add_option("--budget-s", args->budget_s,
+                  "Time for the automatic choice's cross-validations (candidates cheapest first; the rest skipped)")
+      ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
   cmd->add_option("--bits", args->bits, "Table bits per channel, 4..8 (default: the fewest with >= 99.9 % agreement)")
       ->check(CLI::Range(4, 8));

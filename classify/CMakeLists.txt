@@ -10,6 +10,7 @@ add_library(rovio_classify
   # rovio train-colors' report for people (reports/)
   color_training_report.cc
   target_truth.cc
+  target_shape_metrics.cc
 )
 add_library(rovio::classify ALIAS rovio_classify)
 target_link_libraries(rovio_classify PUBLIC rovio::core rovio::eval rovio::reports libsvm::libsvm opencv_flann Threads::Threads)

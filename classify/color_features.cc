@@ -13,18 +13,21 @@ const char* ColorFeaturesName(ColorFeatures features) {
       return "hsv";
     case ColorFeatures::kChroma:
       return "chroma";
+    case ColorFeatures::kNrgb:
+      return "nrgb";
     case ColorFeatures::kRgb:
       break;
   }
   return "rgb";
 }
 
-std::string ColorFeaturesChoices() { return "rgb|hsv|chroma"; }
+std::string ColorFeaturesChoices() { return "rgb|hsv|chroma|nrgb"; }
 
 ColorFeatures ParseColorFeatures(const std::string& name, const std::string& file, const std::string& field) {
   if (name == "rgb") return ColorFeatures::kRgb;
   if (name == "hsv") return ColorFeatures::kHsv;
   if (name == "chroma") return ColorFeatures::kChroma;
+  if (name == "nrgb") return ColorFeatures::kNrgb;
   throw InputError(file, field, "unknown value \"" + name + "\" (expected " + ColorFeaturesChoices() + ")");
 }
 
@@ -51,6 +54,11 @@ FeatureVector RawFeatures(double r, double g, double b, ColorFeatures features) 
       const double sum = r + g + b;
       if (sum <= 0.0) return {1.0 / 3.0, 1.0 / 3.0, 0.0};
       return {r / sum, g / sum, sum / 765.0};
+    }
+    case ColorFeatures::kNrgb: {
+      const double sum = r + g + b;
+      if (sum <= 0.0) return {1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0};
+      return {r / sum, g / sum, b / sum};
     }
     case ColorFeatures::kRgb:
       break;

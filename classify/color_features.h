@@ -12,6 +12,12 @@
 //  - chroma: rg chromaticity r = R / (R + G + B), g = G / (R + G + B), plus the
 //            brightness (R + G + B) / 765: the chromaticity does not change with
 //            the exposure, which the colours set varies by up to +-60 %.
+//  - nrgb:   normalised rgb R / (R + G + B), G / (R + G + B), B / (R + G + B):
+//            chromaticity only, no brightness at all (the three sum to 1, so they
+//            span a plane; the SVM does not mind). Black is (1/3, 1/3, 1/3).
+//
+// The runtime never computes features: the colour table is compiled per RGB
+// cell (classify/color_table_builder.h), so a new space needs nothing there.
 
 #include <array>
 #include <cstdint>
@@ -22,15 +28,18 @@
 
 namespace rovio {
 
-enum class ColorFeatures { kRgb, kHsv, kChroma };
+enum class ColorFeatures { kRgb, kHsv, kChroma, kNrgb };
+// Every space, in the order the automatic choice tries them.
+inline constexpr ColorFeatures kAllColorFeatures[] = {ColorFeatures::kRgb, ColorFeatures::kHsv, ColorFeatures::kChroma,
+                                                      ColorFeatures::kNrgb};
 
 inline constexpr int kFeatureCount = 3;
 using FeatureVector = std::array<double, kFeatureCount>;
 
-const char* ColorFeaturesName(ColorFeatures features);  // "rgb" / "hsv" / "chroma"
+const char* ColorFeaturesName(ColorFeatures features);  // "rgb" / "hsv" / "chroma" / "nrgb"
 // Throws InputError(file, field, ...) for an unknown name.
 ColorFeatures ParseColorFeatures(const std::string& name, const std::string& file, const std::string& field);
-std::string ColorFeaturesChoices();  // "rgb|hsv|chroma"
+std::string ColorFeaturesChoices();  // "rgb|hsv|chroma|nrgb"
 
 // Channels in 0..255; doubles so that a table cell's centre (e.g. 1.5) can be used.
 FeatureVector RawFeatures(double r, double g, double b, ColorFeatures features);

@@ -4,6 +4,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <iomanip>
 #include <sstream>
 #include <thread>
@@ -60,6 +62,127 @@ Json GridToJson(const GridSearchResult& grid) {
           {"best", best}};
 }
 
+// The grid a candidate's kernel is searched on.
+GridSearchOptions GridFor(const ColorTrainingOptions& options, SvmKernel kernel) {
+  if (options.kernel_choices.empty()) return options.grid;
+  if (const auto it = options.kernel_grids.find(kernel); it != options.kernel_grids.end()) return it->second;
+  GridSearchOptions grid = options.grid;
+  const GridSearchOptions values = DefaultGrid(kernel);
+  grid.c_values = values.c_values;
+  grid.gamma_values = values.gamma_values;
+  grid.background_weights = values.background_weights;
+  return grid;
+}
+
+// Cheapest first: every linear candidate (in kAllColorFeatures order), then RBF.
+std::vector<ColorCandidate> CandidatesOf(const ColorTrainingOptions& options) {
+  std::vector<ColorFeatures> spaces = options.feature_choices;
+  if (spaces.empty()) spaces = {options.features};
+  std::vector<SvmKernel> kernels = options.kernel_choices;
+  if (kernels.empty()) kernels = {options.kernel};
+  std::stable_sort(kernels.begin(), kernels.end(),
+                   [](SvmKernel a, SvmKernel b) { return a == SvmKernel::kLinear && b != SvmKernel::kLinear; });
+  std::vector<ColorCandidate> candidates;
+  for (SvmKernel kernel : kernels) {
+    for (ColorFeatures space : spaces) {
+      ColorCandidate c;
+      c.features = space;
+      c.kernel = kernel;
+      candidates.push_back(c);
+    }
+  }
+  return candidates;
+}
+
+GridPoint ChosenPoint(const GridSearchResult& grid) {
+  for (const GridPoint& p : grid.points) {
+    const SvmSettings& a = p.settings;
+    if (a.C == grid.best.C && a.background_weight == grid.best.background_weight &&
+        (a.kernel != SvmKernel::kRbf || a.gamma == grid.best.gamma))
+      return p;
+  }
+  return grid.points.empty() ? GridPoint{} : grid.points.front();
+}
+
+std::string CandidateName(const ColorCandidate& c) {
+  return std::string(SvmKernelName(c.kernel)) + " " + ColorFeaturesName(c.features);
+}
+
+// Grid-searches the candidates, cheapest first, while the budget lasts; returns the winner's index.
+size_t ChooseCandidate(const LabelledSet& set, const ColorTrainingOptions& options,
+                       std::vector<ColorCandidate>& candidates,
+                       const std::function<void(const std::string&)>& progress) {
+  const bool choosing = candidates.size() > 1;
+  double spent = 0.0;
+  std::map<SvmKernel, double> last_seconds;  // the time of the last candidate of each kernel: the next one's estimate
+  size_t chosen = 0;
+  bool any = false;
+  for (ColorCandidate& c : candidates) {
+    const auto estimate = last_seconds.find(c.kernel);
+    const double expected = estimate != last_seconds.end() ? estimate->second : 0.0;
+    if (any && spent + expected > options.budget_s) {
+      char reason[160];
+      std::snprintf(reason, sizeof reason, "time budget: %.1f s of %.1f s spent, this would take about %.1f s",
+                    spent, options.budget_s, expected);
+      c.skipped_because = reason;
+      continue;
+    }
+    const auto start = Clock::now();
+    GridSearchOptions grid = GridFor(options, c.kernel);
+    grid.seed = options.seed;
+    grid.threads = options.threads;
+    if (!choosing) grid.progress = options.progress;
+    c.grid = GridSearch(set, c.features, c.kernel, grid);
+    c.best = ChosenPoint(c.grid);
+    c.seconds = SecondsSince(start);
+    c.evaluated = true;
+    spent += c.seconds;
+    last_seconds[c.kernel] = c.seconds;
+    if (choosing) {
+      char line[200];
+      std::snprintf(line, sizeof line, "candidate %s: cross-validated mean IoU %.4f, pixel accuracy %.3f %% (%.1f s)",
+                    CandidateName(c).c_str(), c.best.mean_iou, 100.0 * c.best.accuracy, c.seconds);
+      progress(line);
+    }
+    // Strictly better only: a tie keeps the cheaper candidate tried before.
+    if (!any || c.best.mean_iou > candidates[chosen].best.mean_iou) chosen = &c - candidates.data();
+    any = true;
+  }
+  if (choosing) {
+    std::string skipped;
+    for (const ColorCandidate& c : candidates) {
+      if (!c.evaluated) skipped += (skipped.empty() ? "" : ", ") + CandidateName(c);
+    }
+    progress("chose " + CandidateName(candidates[chosen]) +
+             (skipped.empty() ? std::string() : "; skipped for the time budget: " + skipped));
+  }
+  return chosen;
+}
+
+Json CandidatesToJson(const std::vector<ColorCandidate>& candidates, size_t chosen, double budget_s) {
+  Json rows = Json::array();
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const ColorCandidate& c = candidates[i];
+    Json row = {{"features", ColorFeaturesName(c.features)},
+                {"kernel", SvmKernelName(c.kernel)},
+                {"evaluated", c.evaluated},
+                {"chosen", i == chosen}};
+    if (c.evaluated) {
+      row["C"] = c.best.settings.C;
+      row["background_weight"] = c.best.settings.background_weight;
+      row["gamma"] = c.kernel == SvmKernel::kRbf ? Json(c.best.settings.gamma) : Json(nullptr);
+      row["cv_mean_iou"] = c.best.mean_iou;
+      row["cv_pixel_accuracy"] = c.best.accuracy;
+      row["grid_points"] = c.grid.points.size();
+      row["seconds"] = c.seconds;
+    } else {
+      row["skipped_because"] = c.skipped_because;
+    }
+    rows.push_back(row);
+  }
+  return {{"budget_s", budget_s}, {"score", "cross-validated mean IoU of the target classes"}, {"candidates", rows}};
+}
+
 }  // namespace
 
 ColorTrainingResult TrainColors(const Dataset& dataset, const ColorTrainingOptions& options,
@@ -86,16 +209,19 @@ ColorTrainingResult TrainColors(const Dataset& dataset, const ColorTrainingOptio
            " held-out images; classes " + class_list);
 
   stage = Clock::now();
-  GridSearchOptions grid_options = options.grid;
-  grid_options.seed = options.seed;
-  grid_options.threads = options.threads;
-  grid_options.progress = options.progress;
-  result.grid = GridSearch(set, options.features, options.kernel, grid_options);
+  result.candidates = CandidatesOf(options);
+  result.chosen = ChooseCandidate(set, options, result.candidates, progress);
+  const ColorCandidate& winner = result.candidates[result.chosen];
+  result.features = winner.features;
+  result.kernel = winner.kernel;
+  result.grid = winner.grid;
+  const ColorFeatures space = result.features;
+  const SvmKernel kernel = result.kernel;
   timings["grid_search_s"] = SecondsSince(stage);
   {
     std::ostringstream line;
     line << "best C " << result.grid.best.C;
-    if (options.kernel == SvmKernel::kRbf) line << ", gamma " << result.grid.best.gamma;
+    if (kernel == SvmKernel::kRbf) line << ", gamma " << result.grid.best.gamma;
     line << ", background weight " << result.grid.best.background_weight;
     progress(line.str());
   }
@@ -104,7 +230,7 @@ ColorTrainingResult TrainColors(const Dataset& dataset, const ColorTrainingOptio
   const std::vector<ColorCount> merged_train = MergeColorCounts(set.Images(set.train));
   const std::vector<ColorCount> samples =
       DrawBalancedSamples(merged_train, labels, options.cap_per_label, options.seed);
-  const FeatureMap features{options.features, FitFeatureScaling(RawFeaturesOf(samples, options.features))};
+  const FeatureMap features{space, FitFeatureScaling(RawFeaturesOf(samples, space))};
   result.svm.emplace(ColorSvm::Train(samples, features, result.grid.best));
   const ColorSvm& svm = *result.svm;
   timings["final_training_s"] = SecondsSince(stage);
@@ -190,14 +316,14 @@ ColorTrainingResult TrainColors(const Dataset& dataset, const ColorTrainingOptio
   }
   Json summary = {{"tool", "rovio train-colors"},
                   {"dataset", dataset.name},
-                  {"kernel", SvmKernelName(options.kernel)},
-                  {"features", ColorFeaturesName(options.features)},
+                  {"kernel", SvmKernelName(kernel)},
+                  {"features", ColorFeaturesName(space)},
                   {"C", result.grid.best.C},
                   {"background_weight", result.grid.best.background_weight},
                   {"support_vectors", svm.support_vectors()},
                   {"bits_per_channel", result.table.bits},
                   {"agreement_with_svm", result.table.ToJson()["agreement_dense_all_pixels"]}};
-  if (options.kernel == SvmKernel::kRbf) summary["gamma"] = result.grid.best.gamma;
+  if (kernel == SvmKernel::kRbf) summary["gamma"] = result.grid.best.gamma;
   if (result.table_test) {
     Json iou = Json::object();
     for (const ClassMetrics& c : result.table_test->classes) {
@@ -223,8 +349,9 @@ ColorTrainingResult TrainColors(const Dataset& dataset, const ColorTrainingOptio
                    {"version", 1},
                    {"dataset", dataset.dir},
                    {"classes", set.classes},
-                   {"kernel", SvmKernelName(options.kernel)},
-                   {"features", ColorFeaturesName(options.features)},
+                   {"kernel", SvmKernelName(kernel)},
+                   {"features", ColorFeaturesName(space)},
+                   {"choice", CandidatesToJson(result.candidates, result.chosen, options.budget_s)},
                    {"scaling", scaling},
                    {"samples",
                     {{"per_label_cap", options.cap_per_label},
@@ -241,7 +368,7 @@ ColorTrainingResult TrainColors(const Dataset& dataset, const ColorTrainingOptio
                    {"images", images},
                    {"speed", speed},
                    {"timings", timings}};
-  if (options.kernel == SvmKernel::kRbf) result.report["svm"]["gamma"] = result.grid.best.gamma;
+  if (kernel == SvmKernel::kRbf) result.report["svm"]["gamma"] = result.grid.best.gamma;
   return result;
 }
 

@@ -90,6 +90,27 @@ ReportSection TrainingSection(const ColorTrainingResult& r) {
   overview.note = "The first paper's linear SVM: about 98.5 % of pixels right.";
   s.tables.push_back(overview);
 
+  ReportTable choice = MakeTable("candidates", "Feature spaces and kernels tried (cross-validated, cheapest first)");
+  choice.columns = {"features", "kernel", "C", "gamma", "background weight", "CV mean IoU", "CV pixel accuracy",
+                    "time (s)", "chosen"};
+  for (size_t i = 0; i < r.candidates.size(); ++i) {
+    const ColorCandidate& c = r.candidates[i];
+    if (!c.evaluated) {
+      choice.rows.push_back({ColorFeaturesName(c.features), SvmKernelName(c.kernel), "–", "–", "–", "–", "–",
+                             "–",
+                             "skipped: " + c.skipped_because});
+      continue;
+    }
+    const SvmSettings& best = c.best.settings;
+    choice.rows.push_back({ColorFeaturesName(c.features), SvmKernelName(c.kernel), General(best.C),
+                           c.kernel == SvmKernel::kRbf ? General(best.gamma) : "–", General(best.background_weight),
+                           FixedOrDash(c.best.mean_iou, 4), Percent(c.best.accuracy, 3), FixedOrDash(c.seconds, 1),
+                           i == r.chosen ? "yes" : ""});
+  }
+  choice.note = "The best cross-validated mean IoU wins (a tie keeps the cheaper); a candidate is skipped when the "
+                "time budget would be spent before it ends (each kernel's last time is the estimate).";
+  s.tables.push_back(choice);
+
   ReportTable grid = MakeTable("grid_search", "Grid search (" + std::to_string(r.grid.folds) + " folds, by image)");
   grid.columns = {"C", "gamma", "background weight", "mean IoU", "pixel accuracy", "support vectors", "chosen"};
   for (const GridPoint& p : r.grid.points) {
@@ -114,6 +135,51 @@ ReportSection TrainingSection(const ColorTrainingResult& r) {
   return s;
 }
 
+std::string Count(int part, int all) { return std::to_string(part) + " of " + std::to_string(all); }
+
+// The shape checks: per frame subset a table per class and the masks before and after.
+ReportSection ShapeSection(const std::vector<ShapeCheckEvaluation>& evaluations) {
+  ReportSection s = MakeSection("shapes", "Shape checks: targets against things of their colour");
+  s.paragraphs.push_back(
+      "Target finding checks each blob's shape against its class (a cone narrows upward over a wider base, upright, "
+      "as tall as a cone standing where its base is; a tag is a convex quadrilateral of the expected aspect and "
+      "size). A blob with at least 75 % of its pixels in its class's labelled mask is a target, one with at most 25 % "
+      "another thing of its colour, and one in between (a cone in front of an orange box) is mixed and not counted. "
+      "Precision: accepted blobs that are targets; recall: targets accepted. The colour mask is the table's raw "
+      "labels (classify's <stem>.<class>.colour.png), the accepted mask the pixels of accepted targets "
+      "(<stem>.<class>.png).");
+  for (const ShapeCheckEvaluation& e : evaluations) {
+    ReportTable t = MakeTable("shapes_" + std::string(e.frames == "all" ? "all" : "held_out"),
+                              "Shape checks on the " + e.frames + " frames (" + std::to_string(e.images) + ")");
+    t.columns = {"class", "targets accepted", "others rejected", "precision", "recall", "measures of the targets"};
+    for (const ShapeClassCounts& c : e.classes) {
+      std::string measures;
+      for (const auto& [name, range] : c.target_measures) {
+        if (name == "rows") continue;
+        measures += (measures.empty() ? "" : "; ") + name + " " + FixedOrDash(range.first, 2) + "–" +
+                    FixedOrDash(range.second, 2);
+      }
+      t.rows.push_back({c.name, Count(c.targets_accepted, c.targets_accepted + c.targets_rejected),
+                        Count(c.others_rejected, c.others_rejected + c.others_accepted), FixedOrDash(c.Precision(), 3),
+                        FixedOrDash(c.Recall(), 3), measures});
+    }
+    s.tables.push_back(t);
+    ReportTable m = MakeTable("shape_masks_" + std::string(e.frames == "all" ? "all" : "held_out"),
+                              "Masks against the labels, " + e.frames + " frames");
+    m.columns = {"mask", "pixel accuracy", "mean IoU", "mean per-image IoU"};
+    for (const auto& c : e.classes) m.columns.push_back(c.name + " IoU");
+    for (const auto& [label, score] :
+         {std::pair{"colour table", &e.colour}, std::pair{"accepted targets", &e.accepted}}) {
+      std::vector<std::string> row = {label, Percent(score->pixel_accuracy, 3), FixedOrDash(score->mean_iou, 4),
+                                      FixedOrDash(score->mean_image_iou, 4)};
+      for (const auto& c : e.classes) row.push_back(FixedOrDash(score->iou.at(c.name), 4));
+      m.rows.push_back(row);
+    }
+    s.tables.push_back(m);
+  }
+  return s;
+}
+
 }  // namespace
 
 ReportDocument ColorTrainingReport(const ColorTrainingResult& r, const ColorTrainingReportOptions& options) {
@@ -135,6 +201,14 @@ ReportDocument ColorTrainingReport(const ColorTrainingResult& r, const ColorTrai
     if (c.pooled->has_value() && c.per_image->has_value()) AddClassifier(r, c, options.gnuplot, doc);
   }
   doc.sections.insert(doc.sections.begin(), TrainingSection(r));
+  if (!options.shape_checks.empty()) {
+    doc.sections.insert(doc.sections.begin() + 1, ShapeSection(options.shape_checks));
+    const ShapeCheckEvaluation& e = options.shape_checks.front();
+    doc.summary.push_back({"shapes", e.LostTargets() == 0 ? ReportStatus::kPass : ReportStatus::kWarn,
+                           "shape checks (" + e.frames + " frames): " + Count(e.RejectedOthers(), e.Others()) +
+                               " blobs of a target's colour that are not targets rejected, " +
+                               Count(e.LostTargets(), e.Targets()) + " targets lost"});
+  }
   if (!options.picture_png.empty()) {
     ReportSection s = MakeSection("pictures", "The held-out images");
     ReportFigure f;

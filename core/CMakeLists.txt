@@ -34,6 +34,7 @@ add_library(rovio_core
   text_format.cc
   thin_uprights.cc
   target_finding.cc
+  target_shape.cc
 )
 add_library(rovio::core ALIAS rovio_core)
 target_link_libraries(rovio_core PUBLIC

@@ -32,12 +32,17 @@ std::string Hex32(uint32_t value) {
 }
 
 TargetClassParams TargetParamsFromJson(const JsonFields& f, const std::string& class_name) {
-  f.RejectUnknownKeys({"kind", "footprint", "footprint_m", "center_height_m", "min_area_px"});
+  f.RejectUnknownKeys({"kind", "footprint", "footprint_m", "center_height_m", "min_area_px", "shape"});
   TargetClassParams p = DefaultTargetParams(class_name);
   if (f.Has("kind")) {
     const TargetKind kind = f.Choice("kind", {"floor", "face"}) == "face" ? TargetKind::kFace : TargetKind::kFloor;
     // Another kind than the class's default starts from that kind's defaults.
-    if (kind != p.kind) p = TargetClassParams{kind, Footprint::kPoint, 0.0, std::nullopt, p.min_area_px};
+    if (kind != p.kind) {
+      TargetClassParams fresh;  // no shape rule either: the class's is for its default kind
+      fresh.kind = kind;
+      fresh.min_area_px = p.min_area_px;
+      p = fresh;
+    }
   }
   if (f.Has("footprint")) {
     const std::string name = f.Choice("footprint", {"point", "circle", "square"});
@@ -60,6 +65,7 @@ TargetClassParams TargetParamsFromJson(const JsonFields& f, const std::string& c
     p.center_height_m = f.Number("center_height_m", 0.0, 10.0);
   }
   p.min_area_px = f.IntegerOr("min_area_px", p.min_area_px, 1, 1000000);
+  if (const auto shape = f.OptionalObject("shape")) p.shape = ShapeRulesFromJson(*shape, p.shape);
   return p;
 }
 
@@ -70,6 +76,7 @@ Json TargetParamsToJson(const TargetClassParams& p) {
     if (p.footprint != Footprint::kPoint) json["footprint_m"] = p.footprint_m;
   }
   if (p.center_height_m) json["center_height_m"] = *p.center_height_m;
+  json["shape"] = ShapeRulesToJson(p.shape);
   return json;
 }
 
@@ -168,6 +175,7 @@ TargetClassParams DefaultTargetParams(const std::string& class_name) {
     p.kind = TargetKind::kFace;
     p.min_area_px = 20;
   }
+  p.shape = DefaultShapeRules(class_name);
   return p;
 }
 

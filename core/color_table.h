@@ -24,6 +24,7 @@
 
 #include "core/json_fields.h"
 #include "core/robot_params.h"
+#include "core/target_shape.h"
 
 namespace rovio {
 
@@ -90,6 +91,9 @@ struct TargetClassParams {
   // base of its face is not in view. Unset: no position then.
   std::optional<double> center_height_m;
   int min_area_px = 20;  // smaller blobs are noise
+  // What its blobs must look like to be accepted (core/target_shape.h); the
+  // parameter file's optional "shape" (older files: the class's defaults).
+  ShapeRules shape;
 };
 
 const char* TargetKindName(TargetKind kind);     // "floor" / "face"
@@ -105,7 +109,7 @@ struct ColorsSection {
 
 // Default target parameters by class name: "cone" a floor square of 0.207 m
 // (the synthetic world's and a common traffic cone's base plate), "tag" a face;
-// any other class a floor point.
+// any other class a floor point. Shapes: DefaultShapeRules.
 TargetClassParams DefaultTargetParams(const std::string& class_name);
 
 // The section's JSON (`json` is the value of "colors"); every problem is an

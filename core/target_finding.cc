@@ -113,6 +113,24 @@ cv::Mat WithoutTargets(const cv::Mat& bgr, const cv::Mat& labels) {
   return out;
 }
 
+// The blob's own pixels, cropped to its box.
+cv::Mat BlobMask(const cv::Mat& components, int id, const cv::Rect& box) {
+  cv::Mat mask;
+  cv::compare(components(box), cv::Scalar(id), mask, cv::CMP_EQ);
+  return mask;
+}
+
+// A blob whose shape is not its class's: kept with the reason, never located.
+void RejectTarget(Target& target, const ShapeVerdict& verdict) {
+  Target rejected;
+  rejected.blob = std::move(target.blob);
+  rejected.accepted = false;
+  rejected.rejected_because = verdict.reason;
+  rejected.shape = verdict.measures;
+  rejected.problem = "rejected: " + verdict.reason;
+  target = std::move(rejected);
+}
+
 void SetPosition(Target& target, const Eigen::Vector3d& position, const std::string& method) {
   target.located = true;
   target.method = method;
@@ -137,18 +155,16 @@ TargetFinder::TargetFinder(const RobotParams& params, ColorsSection colors, Targ
 
 TargetFindingResult TargetFinder::Find(const cv::Mat& bgr, Head head, const std::vector<double>* boundary_rows) const {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("", "image", "expected a non-empty 8-bit BGR image");
-  if (bgr.cols != params_.width || bgr.rows != params_.height) {
-    throw InputError("", "image",
-                     "image is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) +
-                         ", the parameter file's " + std::to_string(params_.width) + "x" +
-                         std::to_string(params_.height));
-  }
   if (boundary_rows && static_cast<int>(boundary_rows->size()) != bgr.cols) {
     throw InputError("", "boundary_rows", "expected one row per image column");
   }
   const ColorTable& table = colors_.table;
 
   TargetFindingResult result;
+  result.geometry = bgr.cols == params_.width && bgr.rows == params_.height;
+  const std::string no_geometry = "no position: the image is " + std::to_string(bgr.cols) + "x" +
+                                  std::to_string(bgr.rows) + ", the parameter file's camera " +
+                                  std::to_string(params_.width) + "x" + std::to_string(params_.height);
   result.labels = table.Classify(bgr);
   result.cleaned = cv::Mat::zeros(bgr.size(), CV_8UC1);
   result.blob_ids = cv::Mat::zeros(bgr.size(), CV_32SC1);
@@ -193,14 +209,30 @@ TargetFindingResult TargetFinder::Find(const cv::Mat& bgr, Head head, const std:
       blob.touches_top = blob.box.y == 0;
       blob.touches_right = blob.box.x + blob.box.width == bgr.cols;
       blob.touches_bottom = blob.box.y + blob.box.height == bgr.rows;
-      if (p.kind == TargetKind::kFloor) {
-        LocateFloor(components, id, head, p, target);
+      const ShapeVerdict verdict = CheckBlobShape(
+          BlobMask(components, id, blob.box), p.shape,
+          {blob.touches_left, blob.touches_right, blob.touches_top, blob.touches_bottom});
+      target.shape = verdict.measures;
+      if (!verdict.accepted) {
+        RejectTarget(target, verdict);
+      } else if (!result.geometry) {
+        target.problem = no_geometry;
+      } else if (p.kind == TargetKind::kFloor) {
+        CheckFloorSize(head, p.shape, target);
+        if (target.accepted) LocateFloor(components, id, head, p, target);
       } else {
         if (!boundary) {
           own_boundary = FindEdgeBoundary(WithoutTargets(bgr, result.cleaned), options_.base_edges).row_px;
           boundary = &own_boundary;
         }
         LocateFace(components, id, head, p, *boundary, result.cleaned, target);
+        if (target.located && target.method == "face base") {
+          ShapeVerdict size{true, "", target.shape};
+          const bool cut = blob.touches_left || blob.touches_right || blob.touches_top || blob.touches_bottom;
+          CheckFaceSize(target.width_m, target.height_m, cut, p.shape, size);
+          target.shape = size.measures;
+          if (!size.accepted) RejectTarget(target, size);
+        }
       }
       found.emplace_back(std::move(target), id);
     }
@@ -218,7 +250,40 @@ TargetFindingResult TargetFinder::Find(const cv::Mat& bgr, Head head, const std:
       result.targets.push_back(std::move(t));
     }
   }
+  result.accepted = cv::Mat::zeros(bgr.size(), CV_8UC1);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const int* id = result.blob_ids.ptr<int>(y);
+    uint8_t* out = result.accepted.ptr<uint8_t>(y);
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (id[x] > 0 && result.targets[id[x] - 1].accepted) out[x] = result.targets[id[x] - 1].blob.label;
+    }
+  }
   return result;
+}
+
+void TargetFinder::CheckFloorSize(Head head, const ShapeRules& rules, Target& target) const {
+  const Blob& blob = target.blob;
+  if (rules.rule != ShapeRule::kCone || !rules.height_m || blob.touches_bottom) return;  // its base is not in view
+  const HeadRays& rays = head == Head::kDown ? rays_down_ : rays_up_;
+  const Eigen::Vector3d centre = rays.centre_robot();
+  Eigen::Vector2d base;
+  ShapeVerdict verdict{true, "", target.shape};
+  if (!FloorPoint(centre, rays.RayRobot(blob.centroid_px.x, blob.bottom_row_px), base)) {
+    verdict.accepted = false;
+    verdict.reason = "its base is at or above the horizon: it cannot stand on the floor";
+    RejectTarget(target, verdict);
+    return;
+  }
+  // Where the tip of a cone of the class's height standing there would be in the image.
+  const Eigen::Vector3d tip_camera =
+      rays.camera_to_robot().inverse() * Eigen::Vector3d(base.x(), base.y(), *rules.height_m);
+  if (!(tip_camera.z() > 0.0)) return;
+  const double expected_px = blob.bottom_row_px - rays.camera().Project(tip_camera).y();
+  // Cut by an edge of the image, the blob may be lower than the cone: only too tall is decided.
+  const bool cut = blob.touches_top || blob.touches_left || blob.touches_right;
+  CheckConeHeight(blob.box.height, expected_px, cut, rules, verdict);
+  target.shape = verdict.measures;
+  if (!verdict.accepted) RejectTarget(target, verdict);
 }
 
 void TargetFinder::LocateFloor(const cv::Mat& components, int id, Head head, const TargetClassParams& p,
@@ -464,6 +529,8 @@ Json TargetToJson(const Target& t) {
   const Blob& b = t.blob;
   Json json = {
       {"class", b.class_name},
+      {"accepted", t.accepted},
+      {"rejected_because", t.accepted ? Json(nullptr) : Json(t.rejected_because)},
       {"located", t.located},
       {"method", t.located ? Json(t.method) : Json(nullptr)},
       {"problem", t.located ? Json(nullptr) : Json(t.problem)},
@@ -478,7 +545,8 @@ Json TargetToJson(const Target& t) {
         {"centroid_px", {b.centroid_px.x, b.centroid_px.y}},
         {"box_px", {b.box.x, b.box.y, b.box.width, b.box.height}},
         {"bottom_row_px", b.bottom_row_px},
-        {"touches_border", b.touches_left || b.touches_right || b.touches_top || b.touches_bottom}}}};
+        {"touches_border", b.touches_left || b.touches_right || b.touches_top || b.touches_bottom}}},
+      {"shape", t.shape}};
   return json;
 }
 

@@ -31,6 +31,16 @@
 // A blob that cannot be located says why (`problem`), e.g. its base is cut by
 // the image's bottom edge, or its outline does not fit one footprint (two
 // cones touching in the image). docs/colors.md has the details and the accuracy.
+//
+// Before it is located each blob's shape is checked against its class's rule
+// (core/target_shape.h: a cone narrows upward over a wider base, upright, and is
+// as tall as a cone standing where its base meets the floor; a tag is a convex
+// quadrilateral of the expected aspect and size): colour alone cannot tell a
+// cone from an orange chair. A rejected blob stays in `targets`, not accepted,
+// not located, with the reason.
+//
+// Images of any size are classified; positions (and the size checks, which need
+// the same geometry) only for images of the parameter file's size.
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -45,6 +55,7 @@
 #include "core/json_fields.h"
 #include "core/ranging.h"
 #include "core/robot_params.h"
+#include "core/target_shape.h"
 
 namespace rovio {
 
@@ -78,6 +89,11 @@ struct Blob {
 
 struct Target {
   Blob blob;
+  // Whether its shape passed its class's checks (core/target_shape.h); a
+  // rejected blob is never located and says why in `rejected_because`.
+  bool accepted = true;
+  std::string rejected_because;
+  Json shape = Json::object();  // the shape measures
   bool located = false;
   std::string method;   // "floor point" | "floor circle" | "floor square" | "face base" | "face height"
   std::string problem;  // why it is not located (empty when located)
@@ -102,6 +118,9 @@ struct TargetFindingResult {
   cv::Mat cleaned;              // the same after each class's opening and closing
   std::vector<Target> targets;  // in order of class, then blob area (largest first)
   cv::Mat blob_ids;             // CV_32SC1: i + 1 where targets[i]'s blob is, 0 elsewhere
+  cv::Mat accepted;             // CV_8UC1: the class label on the pixels of accepted targets, 0 elsewhere
+  // False when the image is not of the parameter file's size: no positions, no size checks.
+  bool geometry = true;
 };
 
 class TargetFinder {
@@ -109,17 +128,20 @@ class TargetFinder {
   // Throws InputError for an empty colour table or morphology sizes below 1.
   TargetFinder(const RobotParams& params, ColorsSection colors, TargetFindingOptions options = {});
 
-  // `bgr`: a CV_8UC3 image of the parameter file's size taken with `head`.
+  // `bgr`: a CV_8UC3 image taken with `head`, of any size; only one of the
+  // parameter file's size gets positions and size checks (result.geometry).
   // `boundary_rows`: the obstacle boundary per column (NaN: none) if the caller
   // already has it, e.g. the mapper; otherwise it is computed, with the targets
   // masked out, when a face target needs it. Throws InputError for an image of
-  // another type or size.
+  // another type, or boundary rows of another width.
   TargetFindingResult Find(const cv::Mat& bgr, Head head, const std::vector<double>* boundary_rows = nullptr) const;
 
   const ColorsSection& colors() const { return colors_; }
   const RobotParams& params() const { return params_; }
 
  private:
+  // The cone height check: the blob's height against a cone of the class's height standing at its base.
+  void CheckFloorSize(Head head, const ShapeRules& rules, Target& target) const;
   void LocateFloor(const cv::Mat& components, int id, Head head, const TargetClassParams& p, Target& target) const;
   void LocateFace(const cv::Mat& components, int id, Head head, const TargetClassParams& p,
                   const std::vector<double>& boundary_rows, const cv::Mat& cleaned, Target& target) const;
@@ -138,10 +160,10 @@ TargetFindingResult FindTargets(const cv::Mat& bgr, Head head, const ColorsSecti
                                 const TargetFindingOptions& options = {},
                                 const std::vector<double>* boundary_rows = nullptr);
 
-// {"class", "located", "method", "problem", "position_m": [x, y, z], "distance_m",
+// {"class", "accepted", "rejected_because", "located", "method", "problem", "position_m": [x, y, z], "distance_m",
 //  "bearing_deg", "fit_rms_m", "width_m", "height_m", "blob": {"area_px",
-//  "centroid_px": [u, v], "box_px": [x, y, w, h], "bottom_row_px", "touches_border"}}
-// (NaN values are null).
+//  "centroid_px": [u, v], "box_px": [x, y, w, h], "bottom_row_px", "touches_border"},
+//  "shape": {measures}} (NaN values are null).
 Json TargetToJson(const Target& target);
 
 }  // namespace rovio

@@ -16,6 +16,7 @@ set(ROVIO_EMBEDDED
   world_bright:worlds/bright.json
   world_legs:worlds/legs.json
   world_clutter:worlds/clutter.json
+  world_distractors:worlds/distractors.json
   robot_a:robots/rovio-a.params.json
   robot_b:robots/rovio-b.params.json)
 set(embedded_cc "${CMAKE_CURRENT_BINARY_DIR}/builtin_data_embedded.cc")

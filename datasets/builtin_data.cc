@@ -16,6 +16,7 @@ extern const char* const world_dim;
 extern const char* const world_bright;
 extern const char* const world_legs;
 extern const char* const world_clutter;
+extern const char* const world_distractors;
 extern const char* const robot_a;
 extern const char* const robot_b;
 }  // namespace embedded
@@ -37,6 +38,7 @@ const std::vector<BuiltinWorldFile>& BuiltinWorldFiles() {
       {"bright", embedded::world_bright},
       {"legs", embedded::world_legs},
       {"clutter", embedded::world_clutter},
+      {"distractors", embedded::world_distractors},
   };
   return worlds;
 }

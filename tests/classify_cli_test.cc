@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
 
 #include <filesystem>
 #include <fstream>
@@ -105,6 +108,13 @@ class ClassifyCli : public CommandLineTest {
     }
     EXPECT_FALSE(fs::exists(dir / "tables" / "knn_colors_classes.csv"));
     EXPECT_TRUE(fs::exists(dir / "tables" / "grid_search.csv"));
+    // The automatic choice's candidates (every feature space and kernel) and the shape checks.
+    const std::string candidates = ReadText(dir / "tables" / "candidates.csv");
+    for (const char* features : {"\nrgb,", "\nhsv,", "\nchroma,", "\nnrgb,"}) {
+      EXPECT_TRUE(Contains(candidates, features)) << candidates;
+    }
+    EXPECT_TRUE(fs::exists(dir / "tables" / "shapes_held_out.csv"));
+    EXPECT_TRUE(fs::exists(dir / "tables" / "shape_masks_all.csv"));
     EXPECT_FALSE(cv::imread((dir / "figures" / "colors.png").string()).empty());
     const std::string html = ReadText(dir / "report.html");
     EXPECT_TRUE(Contains(html, "data:image/png;base64,")) << "colors.png embedded";
@@ -190,6 +200,40 @@ TEST_F(ClassifyCli, RefusesACorruptColourTable) {
   // train-colors reads the input's table too: a damaged one is not silently replaced.
   ExpectBadInput("train-colors " + ShellQuote(colors_) + " --params " + ShellQuote(params) + " --out " +
                  ShellQuote(Path("out.json")));
+}
+
+// Photographs of another size than the parameter file's camera: masks and blobs for each, positions for none,
+// and one line on stderr saying so (not one per image).
+TEST_F(ClassifyCli, ClassifiesImagesOfAnySizeAndSaysOncePositionsAreSkipped) {
+  const std::string params = ParamsWithTable("any-size.params.json", false);
+  const cv::Mat frame = cv::imread((fs::path(colors_) / "images" / "colors_007.jpg").string());
+  ASSERT_FALSE(frame.empty());
+  cv::Mat small, large;
+  cv::resize(frame, small, cv::Size(320, 240));
+  cv::resize(frame, large, cv::Size(1000, 750));
+  const std::string small_path = Path("small.png"), large_path = Path("large.jpg");
+  cv::imwrite(small_path, small);
+  cv::imwrite(large_path, large);
+  const std::string out = Path("any-size");
+  const CommandResult r = Run("classify --params " + ShellQuote(params) + " --out " + ShellQuote(out) + " --quiet " +
+                              ShellQuote(small_path) + " " + ShellQuote(large_path));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_TRUE(Contains(r.err, "target positions skipped")) << r.err;
+  for (const auto& [stem, size] : {std::pair{"small", small.size()}, std::pair{"large", large.size()}}) {
+    for (const char* suffix : {".cone.png", ".cone.colour.png"}) {
+      const cv::Mat mask = cv::imread((fs::path(out) / (stem + std::string(suffix))).string(), cv::IMREAD_UNCHANGED);
+      ASSERT_FALSE(mask.empty()) << stem << suffix;
+      EXPECT_EQ(mask.size(), size) << stem << suffix;
+    }
+  }
+  const Json targets = ReadJsonFile((fs::path(out) / "targets.json").string());
+  ASSERT_EQ(targets["images"].size(), 2u);
+  for (const Json& image : targets["images"]) {
+    EXPECT_FALSE(image["positions"].get<bool>());
+    for (const Json& t : image["targets"]) EXPECT_FALSE(t["located"].get<bool>());
+  }
+  EXPECT_EQ(targets["images"][1]["size_px"], Json::array({1000, 750}));
 }
 
 TEST_F(ClassifyCli, RefusesAnUnreadableImage) {

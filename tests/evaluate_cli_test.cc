@@ -79,7 +79,8 @@ class EvaluateTest : public CommandLineTest {
     dataset_ = CachedDataset("arena-scan-colors-seed1", synth);
     params_ = (dir_ / "colors.params.json").string();
     const CommandResult trained = Run("train-colors " + dataset_ + " --params " + dataset_ +
-                                      "/robot_truth.params.json --out " + params_ + " --quiet");
+                                      "/robot_truth.params.json --out " + params_ +
+                                      " --features rgb --kernel linear --quiet");
     ASSERT_EQ(trained.code, 0) << trained.err;
   }
 
@@ -380,7 +381,8 @@ TEST_F(EvaluateTest, TestSplitAgreesWithCalibrateAndTrainColors) {
   // Colours: train-colors' held-out table metrics.
   const fs::path trained = dir_ / "trained";
   ASSERT_EQ(Run("train-colors " + dataset_ + " --params " + dataset_ + "/robot_truth.params.json --out " +
-                (dir_ / "t.params.json").string() + " --report " + trained.string() + " --quiet")
+                (dir_ / "t.params.json").string() + " --report " + trained.string() +
+                " --features rgb --kernel linear --quiet")
                 .code,
             0);
   const fs::path colors_report = dir_ / "colors_report";

@@ -413,7 +413,8 @@ TEST(ScanTargetsTest, MapTargetsLieOnTheTrueLandmarks) {
   const ScopedTestFolder scratch("rovio_mapper_colors");
   const std::string params = (scratch.path() / "colors.params.json").string();
   const std::string args =
-      "train-colors " + dir + " --params " + dir + "/robot_truth.params.json --out " + params + " --quiet";
+      "train-colors " + dir + " --params " + dir + "/robot_truth.params.json --out " + params +
+      " --features rgb --kernel linear --quiet";
   const CommandResult trained = RunCommand(RovioBinary(), args, scratch.path());
   ASSERT_EQ(trained.code, 0) << trained.err;
   const Dataset dataset = LoadDataset(dir);

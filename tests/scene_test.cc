@@ -106,7 +106,7 @@ TEST(BuiltinWorlds, EachParses) {
   const std::vector<std::string> names = BuiltinWorldNames();
   EXPECT_EQ(names, (std::vector<std::string>{"lab", "arena", "range", "baseboard-dark", "baseboard-light",
                                               "bare-walls", "hardwood", "tiles", "rug", "dim", "bright", "legs",
-                                              "clutter"}));
+                                              "clutter", "distractors"}));
   for (const std::string& name : names) {
     SCOPED_TRACE(name);
     const Scene scene = LoadWorld(name);
@@ -231,7 +231,10 @@ std::vector<Station> CommandedStations(const Scene& scene) {
   return stations;
 }
 
-bool IsNewRoom(const std::string& name) { return name != "lab" && name != "arena" && name != "range"; }
+// The mapper's rooms; "distractors" is, like "arena", a world for the colours set.
+bool IsNewRoom(const std::string& name) {
+  return name != "lab" && name != "arena" && name != "range" && name != "distractors";
+}
 
 TEST(BuiltinWorlds, ScanMovesKeepClearOfObstacles) {
   for (const std::string& name : BuiltinWorldNames()) {

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 
@@ -169,11 +170,21 @@ TEST_F(CleanTargetRenders, ACutBaseIsNotLocatedAndSaysWhy) {
   EXPECT_EQ(cone->problem, "its base is cut by the image's bottom edge");
 }
 
-TEST_F(CleanTargetRenders, RefusesAnImageOfAnotherSize) {
-  const TargetFinder finder(robot_, HandColors());
-  const InputError e =
-      ThrowsInputError([&] { finder.Find(cv::Mat(240, 320, CV_8UC3, cv::Scalar(0, 0, 0)), Head::kDown); });
-  EXPECT_EQ(e.field(), "image");
+TEST_F(CleanTargetRenders, AnImageOfAnotherSizeGetsBlobsButNoPositions) {
+  // The clean render halved: 320 x 240, the parameter file's camera is 640 x 480.
+  const Pose2D pose{-0.3, 0.0, 0.0};
+  const RenderedFrame frame = renderer_->Render(robot_, Head::kDown, pose, FrameLight{}, CleanRenderOptions(), 1);
+  cv::Mat half;
+  cv::resize(frame.image, half, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
+  const TargetFindingResult r = TargetFinder(robot_, HandColors()).Find(half, Head::kDown);
+  EXPECT_FALSE(r.geometry);
+  EXPECT_EQ(r.labels.size(), half.size());
+  const Target* cone = OnlyTarget(r, "cone");
+  ASSERT_NE(cone, nullptr);
+  EXPECT_TRUE(cone->accepted) << cone->rejected_because;
+  EXPECT_FALSE(cone->located);
+  EXPECT_EQ(cone->problem.rfind("no position: the image is 320x240", 0), 0u) << cone->problem;
+  EXPECT_GT(cv::countNonZero(r.accepted == cone->blob.label), 0);
 }
 
 // ---------------------------------------------------------------------------
