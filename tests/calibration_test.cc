@@ -460,6 +460,30 @@ TEST(HfovTest, ScanSelfCalibrationMakesThePapersLinearRuleMeasureTheTurns) {
   EXPECT_NEAR(hfov.hfov_deg, truth.hfov_deg, 0.03 * truth.hfov_deg);
 }
 
+TEST(HfovTest, AScanThatClosesItsTurnFixesTheFocalLengthWithoutAChessboard) {
+  // The ring room with a calibration set too: no chessboard, no --hfov-deg,
+  // so the scan's self-calibrated field of view is measured first and fixes
+  // fx; the file's hfov_deg and fx agree.
+  const fs::path scene = TestDatasetRoot() / "calib-ring.scene.json";
+  fs::create_directories(scene.parent_path());
+  std::ofstream(scene) << RingWorld().dump(1);
+  SynthOptions options;
+  options.world = scene.string();
+  options.robot = "rovio-b";
+  options.sets = {"calibration", "scan"};
+  options.clean = true;
+  options.threads = 2;
+  const std::string dir = CachedDataset("calib-ring-calibration-rovio-b-clean", options);
+  const RobotParams truth = LoadRobotParams(dir + "/robot_truth.params.json");
+  const CalibrationResult r = Calibrate(dir);
+  ASSERT_EQ(r.hfov.source, HfovSource::kScan) << r.hfov.detail;
+  EXPECT_EQ(r.focal_source, "field of view (scan)");
+  EXPECT_FALSE(r.floor.focal_fitted);
+  EXPECT_NEAR(r.params.camera.fx, 0.5 * truth.width / std::tan(DegToRad(0.5 * r.hfov.hfov_deg)), 1e-9);
+  EXPECT_NEAR(r.params.hfov_deg, r.hfov.hfov_deg, 1e-9);
+  EXPECT_NEAR(r.params.camera.fy / truth.camera.fy, 1.0, 0.03);
+}
+
 // ---------------------------------------------------------------------------
 // Model comparison on exact rows.
 
