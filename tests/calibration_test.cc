@@ -15,7 +15,9 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 
+#include "core/atomic_file.h"
 #include "core/base_row_extraction.h"
 #include "calib/calibration.h"
 #include "calib/floor_model_fit.h"
@@ -429,17 +431,23 @@ Json RingWorld() {
           {"floor", {{"material", "carpet"}}}, {"scan", {{"step_deg", 20}}}, {"objects", objects}};
 }
 
-TEST(HfovTest, ScanSelfCalibrationMakesThePapersLinearRuleMeasureTheTurns) {
-  const fs::path scene = TestDatasetRoot() / "calib-ring.scene.json";
+// The ring room rendered clean for rovio-b with `sets`, cached under `key`.
+// Each key has its own scene file: the tests run in parallel processes.
+std::string RingDataset(const std::string& key, const std::set<std::string>& sets) {
+  const fs::path scene = TestDatasetRoot() / (key + ".scene.json");
   fs::create_directories(scene.parent_path());
-  std::ofstream(scene) << RingWorld().dump(1);
+  WriteFileAtomic(scene.string(), RingWorld().dump(1));
   SynthOptions options;
   options.world = scene.string();
   options.robot = "rovio-b";
-  options.sets = {"scan"};
+  options.sets = sets;
   options.clean = true;
   options.threads = 2;
-  const Dataset dataset = LoadDataset(CachedDataset("calib-ring-rovio-b-clean", options));
+  return CachedDataset(key, options);
+}
+
+TEST(HfovTest, ScanSelfCalibrationMakesThePapersLinearRuleMeasureTheTurns) {
+  const Dataset dataset = LoadDataset(RingDataset("calib-ring-rovio-b-clean", {"scan"}));
   ASSERT_TRUE(HasClosedScanTurn(dataset));
   const RobotParams truth = LoadRobotParams(dataset.PathOf(*dataset.truth_params));
   const HfovCalibration hfov = HfovFromScan(dataset, truth);
@@ -464,16 +472,7 @@ TEST(HfovTest, AScanThatClosesItsTurnFixesTheFocalLengthWithoutAChessboard) {
   // The ring room with a calibration set too: no chessboard, no --hfov-deg,
   // so the scan's self-calibrated field of view is measured first and fixes
   // fx; the file's hfov_deg and fx agree.
-  const fs::path scene = TestDatasetRoot() / "calib-ring.scene.json";
-  fs::create_directories(scene.parent_path());
-  std::ofstream(scene) << RingWorld().dump(1);
-  SynthOptions options;
-  options.world = scene.string();
-  options.robot = "rovio-b";
-  options.sets = {"calibration", "scan"};
-  options.clean = true;
-  options.threads = 2;
-  const std::string dir = CachedDataset("calib-ring-calibration-rovio-b-clean", options);
+  const std::string dir = RingDataset("calib-ring-calibration-rovio-b-clean", {"calibration", "scan"});
   const RobotParams truth = LoadRobotParams(dir + "/robot_truth.params.json");
   const CalibrationResult r = Calibrate(dir);
   ASSERT_EQ(r.hfov.source, HfovSource::kScan) << r.hfov.detail;
