@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -505,6 +506,14 @@ ShiftRange StereoShiftRange(const RobotParams& params, double near_m, double far
 
 namespace {
 
+// Whether neither map has an edge in the eight columns at `weak` and `strong`.
+bool NoEdgeIn8(const uchar* weak, const uchar* strong) {
+  std::uint64_t a, b;
+  std::memcpy(&a, weak, sizeof a);
+  std::memcpy(&b, strong, sizeof b);
+  return (a | b) == 0;
+}
+
 // LowestContactRows' work. With `paper` (FindEdgeBoundary) `edges` has no edge
 // map yet and gets the paper's: from the weak search's edges when that runs
 // (PaperEdgesWithin, a fraction of a second Canny's cost), else by cv::Canny.
@@ -570,7 +579,12 @@ WeakEdgeRows ContactRows(const cv::Mat& image, EdgeMap& edges, int ignore_bottom
     const uchar* near_row = near >= 0 ? mask.ptr<uchar>(std::min(mask.rows - 1, near / s)) : nullptr;
     const uchar* far_row = far >= 0 ? mask.ptr<uchar>(std::min(mask.rows - 1, far / s)) : nullptr;
     for (int u = 0; u < width; ++u) {
-      if (rows[u] >= 0 || (weak[u] == 0 && strong[u] == 0)) continue;
+      if (weak[u] == 0 && strong[u] == 0) {
+        // Edge pixels are sparse: skip eight edge-free columns at a time.
+        while (u + 8 < width && NoEdgeIn8(weak + u + 1, strong + u + 1)) u += 8;
+        continue;
+      }
+      if (rows[u] >= 0) continue;
       const int m = std::min(mask.cols - 1, u / s);
       const bool floor_above = (near_row && near_row[m] != 0) || (far_row && far_row[m] != 0);
       if (floor_above && (strong[u] == 0 || options.check_strong_edges) && !at_upright_foot(u, v)) {

@@ -73,18 +73,30 @@ int HeadCheck::Count(HeadVerdict verdict) const {
 double FloorGradientLevel(const EdgeMap& edges, const std::vector<double>& rows_px, double quantile) {
   if (edges.dy.empty() || edges.dy.type() != CV_16SC1) throw InputError("", "edges.dy", "expected a CV_16SC1 map");
   CheckColumnCount(rows_px, edges.dy.cols, "rows_px");
-  std::vector<int> magnitudes;
+  // Every second column, every second row from 3 below its boundary down: the
+  // quantile of |dy| from a histogram (|dy| <= 32768), in row order.
+  std::vector<int> first_row(edges.dy.cols, edges.dy.rows);
   for (int u = 0; u < edges.dy.cols; u += 2) {
-    if (!std::isfinite(rows_px[u])) continue;
-    for (int v = static_cast<int>(std::ceil(rows_px[u])) + 3; v < edges.dy.rows; v += 2) {
-      magnitudes.push_back(std::abs(static_cast<int>(edges.dy.at<int16_t>(v, u))));
+    if (std::isfinite(rows_px[u])) first_row[u] = static_cast<int>(std::ceil(rows_px[u])) + 3;
+  }
+  std::vector<int> histogram(32769, 0);
+  long long count = 0;
+  for (int v = 0; v < edges.dy.rows; ++v) {
+    const int16_t* dy = edges.dy.ptr<int16_t>(v);
+    for (int u = 0; u < edges.dy.cols; u += 2) {
+      if (v < first_row[u] || (v - first_row[u]) % 2 != 0) continue;
+      ++histogram[std::abs(static_cast<int>(dy[u]))];
+      ++count;
     }
   }
-  if (magnitudes.empty()) return 0.0;
-  const auto nth = magnitudes.begin() +
-                   static_cast<std::ptrdiff_t>(std::floor(quantile * static_cast<double>(magnitudes.size() - 1)));
-  std::nth_element(magnitudes.begin(), nth, magnitudes.end());
-  return *nth / kEdgeGreyScale;
+  if (count == 0) return 0.0;
+  const long long rank = static_cast<long long>(std::floor(quantile * static_cast<double>(count - 1)));
+  long long seen = 0;
+  for (int m = 0; m < static_cast<int>(histogram.size()); ++m) {
+    seen += histogram[m];
+    if (seen > rank) return m / kEdgeGreyScale;
+  }
+  return (histogram.size() - 1) / kEdgeGreyScale;
 }
 
 HeadAgreementChecker::HeadAgreementChecker(const RobotParams& params, const HeadAgreementOptions& options)

@@ -24,6 +24,12 @@ void ValidateOptions(const LostTurnOptions& o) {
   }
 }
 
+void ValidateImage(const cv::Mat& image) {
+  if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
+    throw InputError("", "image", "expected a non-empty 8-bit grey or BGR image");
+  }
+}
+
 // The image's grey level at `width` columns, less its blur.
 cv::Mat FineTexture(const cv::Mat& image, const LostTurnOptions& o) {
   cv::Mat grey = image;
@@ -39,19 +45,26 @@ cv::Mat FineTexture(const cv::Mat& image, const LostTurnOptions& o) {
 
 }  // namespace
 
-double TextureCorrelation(const cv::Mat& before, const cv::Mat& after, const LostTurnOptions& options) {
+cv::Mat ViewTexture(const cv::Mat& image, const LostTurnOptions& options) {
   ValidateOptions(options);
-  for (const cv::Mat* m : {&before, &after}) {
-    if (m->empty() || m->depth() != CV_8U || (m->channels() != 1 && m->channels() != 3)) {
-      throw InputError("", "image", "expected a non-empty 8-bit grey or BGR image");
-    }
-  }
-  if (before.size() != after.size()) throw InputError("", "image", "the two images differ in size");
-  cv::Mat a = FineTexture(before, options), b = FineTexture(after, options);
-  a -= cv::mean(a)[0];
-  b -= cv::mean(b)[0];
+  ValidateImage(image);
+  cv::Mat texture = FineTexture(image, options);
+  texture -= cv::mean(texture)[0];
+  return texture;
+}
+
+double TextureCorrelationOf(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size()) throw InputError("", "image", "the two images differ in size");
   const double norm = std::sqrt(a.dot(a) * b.dot(b));
   return norm > 0.0 ? a.dot(b) / norm : 0.0;
+}
+
+double TextureCorrelation(const cv::Mat& before, const cv::Mat& after, const LostTurnOptions& options) {
+  ValidateOptions(options);
+  ValidateImage(before);
+  ValidateImage(after);
+  if (before.size() != after.size()) throw InputError("", "image", "the two images differ in size");
+  return TextureCorrelationOf(ViewTexture(before, options), ViewTexture(after, options));
 }
 
 bool ViewUnchanged(const cv::Mat& before, const cv::Mat& after, const LostTurnOptions& options) {

@@ -31,4 +31,9 @@ double TextureCorrelation(const cv::Mat& before, const cv::Mat& after, const Los
 // them was lost.
 bool ViewUnchanged(const cv::Mat& before, const cv::Mat& after, const LostTurnOptions& options = {});
 
+// The same on textures computed once per image (a scan compares each image
+// with the one before it and the one after it).
+cv::Mat ViewTexture(const cv::Mat& image, const LostTurnOptions& options = {});  // zero-mean, CV_32F
+double TextureCorrelationOf(const cv::Mat& before_texture, const cv::Mat& after_texture);
+
 }  // namespace rovio

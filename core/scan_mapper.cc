@@ -51,14 +51,21 @@ Pose2D Compose(const Eigen::Isometry2d& correction, const Pose2D& pose) {
 
 // How far short of a range its ray stops clearing: free_margin_sigmas times
 // the larger of the range's pixel-noise sigma and its method's expected error.
-double FreeMarginM(const ColumnRanges& c, size_t u, const RangingSection& ranging, const MapperOptions& options) {
-  if (!(options.free_margin_sigmas > 0.0)) return 0.0;
-  double sigma = u < c.sigma_m.size() && std::isfinite(c.sigma_m[u]) ? c.sigma_m[u] : 0.0;
-  if (const ErrorTable* table = ranging.ExpectedError(c.method)) {
-    const double expected = table->SigmaM(c.range_m[u]);
-    if (std::isfinite(expected)) sigma = std::max(sigma, expected);
+// Per column of `c` (0 where it has no range).
+std::vector<double> FreeMarginsM(const ColumnRanges& c, const RangingSection& ranging, const MapperOptions& options) {
+  std::vector<double> margins(c.range_m.size(), 0.0);
+  if (!(options.free_margin_sigmas > 0.0)) return margins;
+  const ErrorTable* table = ranging.ExpectedError(c.method);
+  for (size_t u = 0; u < c.range_m.size(); ++u) {
+    if (!std::isfinite(c.range_m[u])) continue;
+    double sigma = u < c.sigma_m.size() && std::isfinite(c.sigma_m[u]) ? c.sigma_m[u] : 0.0;
+    if (table) {
+      const double expected = table->SigmaM(c.range_m[u]);
+      if (std::isfinite(expected)) sigma = std::max(sigma, expected);
+    }
+    margins[u] = options.free_margin_sigmas * sigma;
   }
-  return options.free_margin_sigmas * sigma;
+  return margins;
 }
 
 // Per column: how far the floor is seen free in that direction, the nearest
@@ -67,14 +74,15 @@ double FreeMarginM(const ColumnRanges& c, size_t u, const RangingSection& rangin
 // to within a column or two. The up head sees over a low obstacle (a cone's
 // base plate) to the wall behind it; the floor behind the plate is no free
 // space for a robot on the floor.
-std::vector<double> FreeReachM(const std::vector<ColumnRanges>& columns, int window, const RangingSection& ranging,
-                               const MapperOptions& options) {
+std::vector<double> FreeReachM(const std::vector<ColumnRanges>& columns, const std::vector<std::vector<double>>& margins,
+                               int window) {
   if (columns.empty()) return {};
   const int width = static_cast<int>(columns.front().range_m.size());
   std::vector<double> nearest(width, std::numeric_limits<double>::infinity());
-  for (const ColumnRanges& c : columns) {
+  for (size_t i = 0; i < columns.size(); ++i) {
+    const ColumnRanges& c = columns[i];
     for (int u = 0; u < width; ++u) {
-      if (std::isfinite(c.range_m[u])) nearest[u] = std::min(nearest[u], c.range_m[u] - FreeMarginM(c, u, ranging, options));
+      if (std::isfinite(c.range_m[u])) nearest[u] = std::min(nearest[u], c.range_m[u] - margins[i][u]);
     }
   }
   std::vector<double> reach(width);
@@ -92,24 +100,30 @@ double HeadingReachM(double heading_sigma_rad, double lateral_m) {
   return lateral_m / heading_sigma_rad;
 }
 
-// Rays of one observation for a robot at `pose`, in the world frame.
-std::vector<RayEnd> RaysOf(const StepPerception::Observation& observation, const Pose2D& pose,
-                           const RangingSection& ranging, const MapperOptions& options, double heading_sigma_rad = 0.0) {
-  const Eigen::Isometry2d T = Eigen::Translation2d(pose.x_m, pose.y_m) * Eigen::Rotation2Dd(pose.yaw_rad);
+// A ray of one observation in the robot frame, before a pose places it: it
+// is built once per step and placed twice (for scan matching, then for the
+// grid after the station's start was corrected).
+struct LocalRay {
+  Eigen::Vector2d end_xy;  // robot frame
+  double range_m = 0.0;
+  bool hit = true;
+  double margin_m = 0.0;  // from the range's own error (and the free reach)
+};
+
+// Rays of one observation, robot frame.
+std::vector<LocalRay> LocalRaysOf(const StepPerception::Observation& observation, const RangingSection& ranging,
+                                  const MapperOptions& options) {
   const int step = std::max(1, options.column_step);
-  const std::vector<double> reach = FreeReachM(observation.columns, 3 * step, ranging, options);
-  const double free_reach = HeadingReachM(heading_sigma_rad, options.free_lateral_m);
-  const double hit_reach = HeadingReachM(heading_sigma_rad, options.hit_lateral_m);
-  std::vector<RayEnd> rays;
-  const auto add_columns = [&](const ColumnRanges& c, bool hit) {
+  std::vector<std::vector<double>> margins;
+  for (const ColumnRanges& c : observation.columns) margins.push_back(FreeMarginsM(c, ranging, options));
+  const std::vector<double> reach = FreeReachM(observation.columns, margins, 3 * step);
+  std::vector<LocalRay> rays;
+  const auto add_columns = [&](const ColumnRanges& c, const std::vector<double>& margin_of, bool hit) {
     for (size_t u = 0; u < c.range_m.size(); u += step) {
       if (!std::isfinite(c.range_m[u])) continue;
-      double margin = FreeMarginM(c, u, ranging, options);
+      double margin = margin_of[u];
       if (u < reach.size()) margin = std::max(margin, c.range_m[u] - reach[u]);
-      // Against the length the grid clears from (a longer ray is cut at max_range_m).
-      margin = std::max(margin, std::min(c.range_m[u], options.max_range_m) - free_reach);
-      const bool placed = c.range_m[u] <= hit_reach;  // else the obstacle may be anywhere sideways
-      rays.push_back({T * RangePointXY(c.origin_xy_m, c.range_m[u], c.bearing_rad[u]), hit && placed, margin});
+      rays.push_back({RangePointXY(c.origin_xy_m, c.range_m[u], c.bearing_rad[u]), c.range_m[u], hit, margin});
     }
   };
   if (options.points == MapPoints::kSegments) {
@@ -117,15 +131,32 @@ std::vector<RayEnd> RaysOf(const StepPerception::Observation& observation, const
     for (size_t i = 0; i < f.range_m.size(); ++i) {
       if (!std::isfinite(f.range_m[i])) continue;
       const double sigma = i < f.sigma_m.size() && std::isfinite(f.sigma_m[i]) ? f.sigma_m[i] : 0.0;
-      const double margin = std::max(std::max(0.0, options.free_margin_sigmas) * sigma,
-                                     std::min(f.range_m[i], options.max_range_m) - free_reach);
-      rays.push_back({T * RangePointXY(f.origin_xy_m, f.range_m[i], f.bearing_rad[i]), f.range_m[i] <= hit_reach,
-                      margin});
+      rays.push_back({RangePointXY(f.origin_xy_m, f.range_m[i], f.bearing_rad[i]), f.range_m[i], true,
+                      std::max(0.0, options.free_margin_sigmas) * sigma});
     }
   } else {
-    for (const ColumnRanges& c : observation.columns) add_columns(c, true);
+    for (size_t i = 0; i < observation.columns.size(); ++i) add_columns(observation.columns[i], margins[i], true);
   }
-  for (const ColumnRanges& c : observation.seen_floor) add_columns(c, false);
+  for (const ColumnRanges& c : observation.seen_floor) add_columns(c, FreeMarginsM(c, ranging, options), false);
+  return rays;
+}
+
+// The rays placed for a robot at `pose` (world frame) whose heading has this
+// standard deviation: a ray clears no further than the heading keeps it within
+// free_lateral_m, and marks a hit only as far as it keeps it within hit_lateral_m.
+std::vector<RayEnd> PlaceRays(const std::vector<LocalRay>& local, const Pose2D& pose, const MapperOptions& options,
+                              double heading_sigma_rad = 0.0) {
+  const Eigen::Isometry2d T = Eigen::Translation2d(pose.x_m, pose.y_m) * Eigen::Rotation2Dd(pose.yaw_rad);
+  const double free_reach = HeadingReachM(heading_sigma_rad, options.free_lateral_m);
+  const double hit_reach = HeadingReachM(heading_sigma_rad, options.hit_lateral_m);
+  std::vector<RayEnd> rays;
+  rays.reserve(local.size());
+  for (const LocalRay& r : local) {
+    // Against the length the grid clears from (a longer ray is cut at max_range_m).
+    const double margin = std::max(r.margin_m, std::min(r.range_m, options.max_range_m) - free_reach);
+    const bool placed = r.range_m <= hit_reach;  // else the obstacle may be anywhere sideways
+    rays.push_back({T * r.end_xy, r.hit && placed, margin});
+  }
   return rays;
 }
 
@@ -202,6 +233,7 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
   sensitive_options.sift_contrast_threshold *= 0.125;
   sensitive_options.orb_fast_threshold = std::max(1, sensitive_options.orb_fast_threshold / 2);
   sensitive_options.akaze_threshold *= 0.25;
+  sensitive_options.surf_hessian_threshold *= 0.25;
   RotationOptions phase_options = options.rotation;
   phase_options.method = RotationMethod::kPhase;
   std::vector<RotationOptions> chain = {options.rotation};
@@ -266,6 +298,14 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
     station_result.station = station.station;
     std::vector<StepResult> steps(n);
     std::vector<StepRotation> turns(n);
+    // The lost-turn test's textures, each image's computed once when first needed.
+    std::vector<cv::Mat> down_textures(n), up_textures(n);
+    const auto unchanged = [&](std::vector<cv::Mat>& textures, const std::vector<cv::Mat>& images, int a, int b) {
+      for (int i : {a, b}) {
+        if (textures[i].empty()) textures[i] = ViewTexture(images[i], options.lost_turn);
+      }
+      return TextureCorrelationOf(textures[a], textures[b]) >= options.lost_turn.min_correlation;
+    };
     for (int k = 0; k < n; ++k) {
       const int next = (k + 1) % n;
       const double commanded = DegToRad(station.steps[next == 0 ? 1 : next].commanded_yaw_deg);
@@ -281,7 +321,7 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
       }
       const ScopedStageTimer rotation_timer(&result.timing, "rotation");
       // A lost turn: both heads' views unchanged (core/lost_turn.h).
-      if (ViewUnchanged(down[k], down[next], options.lost_turn) && ViewUnchanged(up[k], up[next], options.lost_turn)) {
+      if (options.lost_turn.enabled && unchanged(down_textures, down, k, next) && unchanged(up_textures, up, k, next)) {
         s.rotation.ok = true;
         s.rotation.yaw_rad = 0.0;
         s.rotation_source = "vision unchanged view";
@@ -347,6 +387,8 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
       station_start.y_m += station.commanded_move->forward_m * std::sin(station_start.yaw_rad);
     }
     station_result.start_commanded = station_start;
+    std::vector<std::vector<LocalRay>> local_rays(n);
+    for (int k = 0; k < n; ++k) local_rays[k] = LocalRaysOf(observations[k], perception.ranger().ranging(), options);
     const auto step_pose = [&](int k) {
       if (options.oracle) return PoseFromTruth(*station.steps[k].down->pose_truth);
       return Pose2D{station_start.x_m, station_start.y_m, station_start.yaw_rad + headings.heading_rad[k]};
@@ -356,7 +398,7 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
       for (int k = 0; k < n; ++k) {
         const Pose2D pose = step_pose(k);
         const Eigen::Vector2d origin = Eigen::Vector2d(pose.x_m, pose.y_m) + Eigen::Rotation2Dd(pose.yaw_rad) * camera_xy;
-        const std::vector<RayEnd> rays = RaysOf(observations[k], pose, perception.ranger().ranging(), options);
+        const std::vector<RayEnd> rays = PlaceRays(local_rays[k], pose, options);
         for (const Eigen::Vector2d& p : HitPoints(rays, origin, options.max_range_m)) source.push_back(p);
       }
       // Thinned to a quarter of the grid's cell: dense enough for its accuracy.
@@ -373,7 +415,7 @@ MapResult MapScan(const Dataset& dataset, const RobotParams& params, const std::
       s.segments = observations[k].fused;
       s.origin_world = Eigen::Vector2d(s.pose.x_m, s.pose.y_m) + Eigen::Rotation2Dd(s.pose.yaw_rad) * camera_xy;
       s.heading_sigma_rad = options.oracle ? 0.0 : headings.heading_sigma_rad[k];
-      s.rays = RaysOf(observations[k], s.pose, perception.ranger().ranging(), options, s.heading_sigma_rad);
+      s.rays = PlaceRays(local_rays[k], s.pose, options, s.heading_sigma_rad);
       {
         const ScopedStageTimer timer(&result.timing, "grid");
         result.grid.InsertScan(s.origin_world, s.rays);

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 
 #include "core/error.h"
 
@@ -59,6 +61,41 @@ int SideSign(const uchar* edge_row, const short* dx_row, const short* dy_row, in
   return gx > 0 ? 1 : -1;
 }
 
+// Whether the eight bytes at `p` are all 0.
+bool SpanIsZero(const uchar* p) {
+  std::uint64_t word;
+  std::memcpy(&word, p, sizeof word);
+  return word == 0;
+}
+
+// The runs that end in one row of the trace window: sparse (side pixels are a
+// few per cent of a row), with a column index to find them by. Resetting only
+// the columns a row used keeps the trace's cost in its side pixels, not in the
+// image's area.
+struct RowRuns {
+  explicit RowRuns(int width) : at(width, -1) {}
+  std::vector<int> at;          // per column: index into `runs`, -1 when none
+  std::vector<Run> runs;        // in column order
+  std::vector<int> u;           // the column of each run
+  std::vector<char> continued;  // whether a later pixel continued each run
+
+  void Clear() {
+    for (int column : u) at[column] = -1;
+    runs.clear(), u.clear(), continued.clear();
+  }
+  void Put(int column, const Run& run) {
+    at[column] = static_cast<int>(runs.size());
+    runs.push_back(run);
+    u.push_back(column);
+    continued.push_back(0);
+  }
+  // The run at `column` if it has `sign`, else nullptr.
+  int IndexOf(int column, int sign) const {
+    const int i = at[column];
+    return i >= 0 && runs[i].sign == sign ? i : -1;
+  }
+};
+
 // Traces near-vertical runs of side pixels of one sign downwards, across gaps
 // of up to max_gap_rows rows (where a horizontal edge crosses the side, e.g. a
 // baseboard behind a leg, its gradient is not horizontal), and returns the
@@ -66,55 +103,67 @@ int SideSign(const uchar* edge_row, const short* dx_row, const short* dy_row, in
 std::vector<SideEnd> SideEnds(const cv::Mat& edges, const cv::Mat& dx, const cv::Mat& dy, int last_row,
                               const ThinUprightOptions& o) {
   // The runs of the last `window` rows (row v in slot v % window: the rows a
-  // gap can span and the current one), and whether a later pixel continued each.
+  // gap can span and the current one).
   const int width = edges.cols, window = o.max_gap_rows + 2;
-  std::vector<std::vector<Run>> runs(window, std::vector<Run>(width));
-  std::vector<std::vector<char>> continued(window, std::vector<char>(width, 0));
+  std::vector<RowRuns> rows(window, RowRuns(width));
   std::vector<SideEnd> ends;
-  const auto close_run = [&](int row) {  // runs of `row` that nothing continued
-    const std::vector<Run>& r = runs[row % window];
-    const std::vector<char>& c = continued[row % window];
-    for (int u = 0; u < width; ++u) {
-      if (r[u].sign == 0 || c[u] || r[u].length < o.min_side_px || row > last_row) continue;
-      if (std::abs(u - r[u].start_u) > o.max_slope * r[u].length) continue;
-      if (r[u].LineResidualPx() > o.max_line_residual_px) continue;  // a wandering texture edge
-      ends.push_back({u, row, r[u].sign});
+  const auto close_runs = [&](int row) {  // runs of `row` that nothing continued
+    if (row > last_row) return;
+    const RowRuns& r = rows[row % window];
+    for (size_t i = 0; i < r.runs.size(); ++i) {
+      const Run& run = r.runs[i];
+      if (r.continued[i] || run.length < o.min_side_px) continue;
+      if (std::abs(r.u[i] - run.start_u) > o.max_slope * run.length) continue;
+      if (run.LineResidualPx() > o.max_line_residual_px) continue;  // a wandering texture edge
+      ends.push_back({r.u[i], row, run.sign});
     }
   };
   for (int v = 0; v < edges.rows; ++v) {
-    if (v >= window) close_run(v - window);  // its last chance of a continuation has passed
-    std::vector<Run>& here = runs[v % window];
-    std::fill(here.begin(), here.end(), Run{});
-    std::fill(continued[v % window].begin(), continued[v % window].end(), 0);
+    if (v >= window) close_runs(v - window);  // its last chance of a continuation has passed
+    RowRuns& here = rows[v % window];
+    here.Clear();
     const uchar* e = edges.ptr<uchar>(v);
     const short* gx = dx.ptr<short>(v);
     const short* gy = dy.ptr<short>(v);
     for (int u = 0; u < width; ++u) {
+      if (e[u] == 0) {
+        // Edge pixels are sparse: skip zero bytes eight at a time.
+        while (u + 8 < width && SpanIsZero(e + u + 1)) u += 8;
+        continue;
+      }
       const int sign = SideSign(e, gx, gy, u, o.side_gradient_ratio);
       if (sign == 0) continue;
       // The nearest row above with a run of this sign within a column per row
       // of distance; in it the longest run, the same column winning a tie.
-      int best_row = -1, best_u = -1;
+      int best_row = -1, best = -1;
       for (int d = 1; d < window && v - d >= 0 && best_row < 0; ++d) {
-        const std::vector<Run>& above = runs[(v - d) % window];
+        const RowRuns& above = rows[(v - d) % window];
+        if (above.runs.empty()) continue;
         for (int w : {u, u - 1, u + 1}) {
-          if (w < 0 || w >= width || above[w].sign != sign) continue;
-          if (best_u < 0 || above[w].length > above[best_u].length) best_row = v - d, best_u = w;
+          if (w < 0 || w >= width) continue;
+          const int i = above.IndexOf(w, sign);
+          if (i < 0) continue;
+          if (best < 0 || above.runs[i].length > rows[best_row % window].runs[best].length) best_row = v - d, best = i;
         }
       }
       if (best_row < 0) {
-        here[u] = Run{1, u, sign};
-        here[u].Add(v, u);
+        Run run{1, u, sign};
+        run.Add(v, u);
+        here.Put(u, run);
         continue;
       }
-      here[u] = runs[best_row % window][best_u];
-      here[u].length += v - best_row;
-      here[u].Add(v, u);
-      continued[best_row % window][best_u] = 1;
+      RowRuns& from = rows[best_row % window];
+      Run run = from.runs[best];
+      run.length += v - best_row;
+      run.Add(v, u);
+      here.Put(u, run);
+      from.continued[best] = 1;
       if (v >= 1) {  // its other neighbours just above go on here too
-        std::vector<char>& c = continued[(v - 1) % window];
-        const std::vector<Run>& above = runs[(v - 1) % window];
-        for (int w = std::max(0, u - 1); w <= std::min(width - 1, u + 1); ++w) c[w] |= above[w].sign == sign;
+        RowRuns& above = rows[(v - 1) % window];
+        for (int w = std::max(0, u - 1); w <= std::min(width - 1, u + 1); ++w) {
+          const int i = above.IndexOf(w, sign);
+          if (i >= 0) above.continued[i] = 1;
+        }
       }
     }
   }
