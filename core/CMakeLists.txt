@@ -11,6 +11,7 @@ add_library(rovio_core
   edge_boundary.cc
   error.cc
   floor_segmentation.cc
+  floor_marks.cc
   free_space.cc
   head_agreement.cc
   json_fields.cc

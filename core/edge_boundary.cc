@@ -621,6 +621,7 @@ EdgeBoundary FindEdgeBoundary(const cv::Mat& image, const EdgeBoundaryOptions& o
                                       options.edges.subpixel, &options.edges);
   result.row_px = std::move(contacts.row_px);
   result.floor_mask = std::move(contacts.floor_mask);
+  result.weak_edges = std::move(contacts.weak_edges);
   return result;
 }
 

@@ -124,8 +124,10 @@ struct EdgeBoundary {
   std::vector<double> row_px;  // per column, NaN where no edge
   EdgeMap edges;
   // With weak edges: the floor model's mask at 1 / mask_scale (255 = floor),
-  // which also says how far each column sees floor; empty otherwise.
+  // which also says how far each column sees floor, and the weak search's edge
+  // map (the boundaries' own edges); empty otherwise.
   cv::Mat floor_mask;
+  cv::Mat weak_edges;
 };
 
 EdgeBoundary FindEdgeBoundary(const cv::Mat& image, const EdgeBoundaryOptions& options = {});

@@ -13,12 +13,13 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// The floor ends (no margin) of the columns whose boundary verdict is kNone.
+// The floor ends (no margin) of the columns without a boundary (kNone) or
+// whose boundary was a mark on the floor (the floor goes on beyond it).
 std::vector<double> EndsWithoutBoundary(const cv::Mat& mask, const HeadCheck& check, int scale) {
   const int width = static_cast<int>(check.verdicts.size());
   std::vector<double> rows = FloorEndRows(mask, width, scale, 0);
   for (int u = 0; u < width; ++u) {
-    if (check.verdicts[u] != HeadVerdict::kNone) rows[u] = kNaN;
+    if (check.verdicts[u] != HeadVerdict::kNone && check.verdicts[u] != HeadVerdict::kFloorMark) rows[u] = kNaN;
   }
   return rows;
 }

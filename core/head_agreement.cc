@@ -62,6 +62,7 @@ const char* HeadVerdictName(HeadVerdict verdict) {
     case HeadVerdict::kSupported: return "supported";
     case HeadVerdict::kUnseen: return "unseen";
     case HeadVerdict::kRejected: return "rejected";
+    case HeadVerdict::kFloorMark: return "floor_mark";
   }
   return "none";
 }

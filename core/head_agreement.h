@@ -45,8 +45,10 @@ struct HeadAgreementOptions {
   double support_factor = 3.0;      // a supporting gradient exceeds this times that level
 };
 
-enum class HeadVerdict : uint8_t { kNone, kAgreed, kSupported, kUnseen, kRejected };
-const char* HeadVerdictName(HeadVerdict verdict);  // "none" / "agreed" / "supported" / "unseen" / "rejected"
+// kFloorMark: agreed, then found to be a mark on the floor (core/floor_marks.h).
+enum class HeadVerdict : uint8_t { kNone, kAgreed, kSupported, kUnseen, kRejected, kFloorMark };
+// "none" / "agreed" / "supported" / "unseen" / "rejected" / "floor_mark"
+const char* HeadVerdictName(HeadVerdict verdict);
 
 struct HeadCheck {
   std::vector<double> rows_px;        // the accepted rows: the input with rejected columns NaN

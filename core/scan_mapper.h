@@ -19,6 +19,7 @@
 #include "core/edge_boundary.h"
 #include "core/floor_segmentation.h"
 #include "core/free_space.h"
+#include "core/floor_marks.h"
 #include "core/head_agreement.h"
 #include "core/lost_turn.h"
 #include "core/occupancy_grid.h"
@@ -89,6 +90,10 @@ struct MapperOptions {
   // pipelines, every boundary taken as it is.
   bool head_check = true;
   HeadAgreementOptions head_agreement;  // row_noise_px is replaced by the ranger's
+  // Edges with head_check: boundaries both heads agreed on are tested for marks
+  // on the floor (a rug's border, grout; core/floor_marks.h) and those dropped;
+  // enabled = false keeps them as obstacles.
+  FloorMarkOptions floor_marks;
   // Edges with head_check and weak_edges: a column where no boundary was found
   // clears as far as both heads see floor (core/free_space.h); disabled: it
   // clears nothing.

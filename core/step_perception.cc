@@ -45,7 +45,8 @@ StepPerception::StepPerception(const RobotParams& params, const std::string& par
         HeadAgreementOptions o = options.head_agreement;
         o.row_noise_px = ranger_.row_noise_px();
         return o;
-      }()) {
+      }()),
+      floor_marks_(params, options.floor_marks) {
   // A curve method needs its curve: fail now, before any image is read.
   for (RangingMethod method : methods_.used) {
     const std::vector<double> none(params.width, std::numeric_limits<double>::quiet_NaN());
@@ -71,6 +72,7 @@ StepPerception::Observation StepPerception::Observe(const cv::Mat& down, const c
   if (options_.obstacles == ObstacleMethod::kEdges) {
     EdgeMap down_map, up_map;
     cv::Mat down_floor, up_floor;  // the weak-edge search's floor masks
+    cv::Mat down_weak, up_weak;    // and edge maps (empty: the paper's edges were the boundaries')
     if (Uses(methods_, methods_.stereo)) {
       StereoEdgeMatch match = MatchStereoEdges(up, down, stereo_);
       WeakEdgeRows d = LowestContactRows(down, match.down_edges, options_.false_edge_rows, options_.weak_edges, true);
@@ -79,6 +81,8 @@ StepPerception::Observation StepPerception::Observe(const cv::Mat& down, const c
       rows_up = std::move(u.row_px);
       down_floor = std::move(d.floor_mask);
       up_floor = std::move(u.floor_mask);
+      down_weak = std::move(d.weak_edges);
+      up_weak = std::move(u.weak_edges);
       // The paper's pair: the up image's lowest edge and its match below it.
       stereo_down = std::move(match.row_down_px);
       stereo_up = std::move(match.row_up_px);
@@ -93,9 +97,16 @@ StepPerception::Observation StepPerception::Observe(const cv::Mat& down, const c
       up_map = std::move(u.edges);
       down_floor = std::move(d.floor_mask);
       up_floor = std::move(u.floor_mask);
+      down_weak = std::move(d.weak_edges);
+      up_weak = std::move(u.weak_edges);
     }
     if (options_.head_check) {
       out.head_check = head_checker_.Check(rows_down, down_map, rows_up, up_map);
+      if (options_.floor_marks.enabled) {
+        const FloorMarkEdges down_edges{down_weak.empty() ? &down_map.edges : &down_weak, &down_map};
+        const FloorMarkEdges up_edges{up_weak.empty() ? &up_map.edges : &up_weak, &up_map};
+        RemoveFloorMarks(floor_marks_.Find(out.head_check, down_edges, up_edges), out.head_check);
+      }
       rows_down = out.head_check.down.rows_px;
       rows_up = out.head_check.up.rows_px;
       // Stereo triangulates the boundaries both heads agreed on (the paper's

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/edge_boundary.h"
+#include "core/floor_marks.h"
 #include "core/floor_segmentation.h"
 #include "core/head_agreement.h"
 #include "core/ranging.h"
@@ -74,6 +75,7 @@ class StepPerception {
   EdgeBoundaryOptions up_edges_;
   FloorSegmentationOptions floor_;
   HeadAgreementChecker head_checker_;
+  FloorMarkFinder floor_marks_;
 };
 
 }  // namespace rovio
