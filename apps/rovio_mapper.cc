@@ -114,8 +114,8 @@ int main(int argc, char** argv) {
   app.add_option("--method", fusion, "Which ranges to use and how to fuse them")
       ->check(CLI::IsMember({"down", "up", "stereo", "heads", "paper", "inverse-variance", "bands"}))
       ->capture_default_str();
-  app.add_option("--rotation", rotation, "How turns are measured")
-      ->check(CLI::IsMember({"sift", "orb", "akaze", "phase", "commanded"}))
+  app.add_option("--rotation", rotation, "How turns are measured (surf: upright SURF, the first paper's)")
+      ->check(CLI::IsMember({"sift", "orb", "akaze", "phase", "surf", "commanded"}))
       ->capture_default_str();
   app.add_option("--points", points, "Rays per column or per angular segment")
       ->check(CLI::IsMember({"columns", "segments"}))

@@ -1,20 +1,30 @@
-// Rotation estimation per pair of 640x480 frames on one core: SIFT, ORB, AKAZE
-// (each over the whole band and with the column crop of a predicted turn) and
-// phase correlation, on two noisy lab renders (sensor effects, JPEG quality 70)
-// 20 degrees apart. Against a same-run baseline of plain OpenCV on the same
-// pair: cvtColor to grey and a 7x7 GaussianBlur of both images. Reported as
-// x_baseline (time / baseline time; noisy machines: ratios, not ms) and
-// ms_per_pair.
+// Rotation estimation per pair of 640x480 frames on one core: SIFT, ORB, AKAZE,
+// upright SURF (each over the whole band and with the column crop of a
+// predicted turn) and phase correlation, on two noisy lab renders (sensor
+// effects, JPEG quality 70) 20 degrees apart. Against a same-run baseline of
+// plain OpenCV on the same pair: cvtColor to grey and a 7x7 GaussianBlur of both
+// images. Reported as x_baseline (time / baseline time; noisy machines: ratios,
+// not ms) and ms_per_pair.
+//
+// BM_DetectDescribe: one whole 640x480 grey frame (the noisy before render)
+// detected and described by ORB as the rotation estimator configures it (the
+// baseline, timed in the same loop) and by U-SURF (core/surf.h, the estimator's
+// threshold, at most as many features): ms_per_image and x_orb (the issue's
+// goal: under 2).
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <opencv2/features2d.hpp>
+
+#include <chrono>
 #include <functional>
 
 #include "bench/bench_util.h"
 #include "core/rotation_estimation.h"
+#include "core/surf.h"
 #include "datasets/renderer.h"
 #include "datasets/scene.h"
 #include "datasets/synth.h"
@@ -102,7 +112,72 @@ BENCHMARK(BM_Rotation)
     ->Args({static_cast<int>(rovio::RotationMethod::kAkaze), 0})
     ->Args({static_cast<int>(rovio::RotationMethod::kAkaze), 1})
     ->Args({static_cast<int>(rovio::RotationMethod::kPhase), 0})
+    ->Args({static_cast<int>(rovio::RotationMethod::kSurf), 0})
+    ->Args({static_cast<int>(rovio::RotationMethod::kSurf), 1})
     ->Unit(benchmark::kMillisecond);
+
+// The before frame in grey: both detectors get the same input.
+const cv::Mat& SharedGrey() {
+  static const cv::Mat grey = [] {
+    cv::Mat g;
+    cv::cvtColor(SharedPair().before, g, cv::COLOR_BGR2GRAY);
+    return g;
+  }();
+  return grey;
+}
+
+// ORB and U-SURF with the rotation estimator's defaults (rotation_estimation.cc's MakeDetector).
+cv::Ptr<cv::Feature2D> FeatureDetector(bool surf) {
+  const rovio::RotationOptions o;
+  if (!surf) {
+    return cv::ORB::create(o.max_features, 1.2f, 4, 31, 0, 2, cv::ORB::HARRIS_SCORE, 31, o.orb_fast_threshold);
+  }
+  rovio::SurfOptions s;
+  s.hessian_threshold = o.surf_hessian_threshold;
+  s.max_features = o.max_features;
+  return rovio::UprightSurf::create(s);
+}
+
+int DetectAndDescribe(cv::Feature2D& detector) {
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+  detector.detectAndCompute(SharedGrey(), cv::noArray(), keypoints, descriptors);
+  benchmark::DoNotOptimize(descriptors.data);
+  return static_cast<int>(keypoints.size());
+}
+
+// Arg 0: ORB alone. Arg 1: ORB and U-SURF alternately on the same image in one
+// loop, each timed on its own, so that a load that changes during the run
+// slows both alike: ms_per_image (U-SURF), orb_ms_per_image and x_orb.
+void BM_DetectDescribe(benchmark::State& state) {
+  const bool surf = state.range(0) != 0;
+  const cv::Ptr<cv::Feature2D> orb = FeatureDetector(false);
+  const cv::Ptr<cv::Feature2D> usurf = FeatureDetector(true);
+  DetectAndDescribe(*orb);  // warm-up: allocations, OpenCV's lazily built tables
+  DetectAndDescribe(*usurf);
+  using Clock = std::chrono::steady_clock;
+  double orb_seconds = 0.0, surf_seconds = 0.0;
+  int orb_keypoints = 0, surf_keypoints = 0;
+  for (auto _ : state) {
+    const auto start = Clock::now();
+    orb_keypoints = DetectAndDescribe(*orb);
+    const auto middle = Clock::now();
+    if (surf) surf_keypoints = DetectAndDescribe(*usurf);
+    const auto end = Clock::now();
+    orb_seconds += std::chrono::duration<double>(middle - start).count();
+    surf_seconds += std::chrono::duration<double>(end - middle).count();
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["orb_ms_per_image"] = 1e3 * orb_seconds / n;
+  state.counters["orb_keypoints"] = orb_keypoints;
+  if (surf) {
+    state.counters["ms_per_image"] = 1e3 * surf_seconds / n;
+    state.counters["keypoints"] = surf_keypoints;
+    state.counters["x_orb"] = surf_seconds / orb_seconds;
+  }
+  state.SetLabel(surf ? "U-SURF 640x480 against ORB in the same loop" : "ORB 640x480 (baseline)");
+}
+BENCHMARK(BM_DetectDescribe)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

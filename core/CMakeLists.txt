@@ -32,6 +32,7 @@ add_library(rovio_core
   segments.cc
   stage_timing.cc
   step_perception.cc
+  surf.cc
   text_format.cc
   thin_uprights.cc
   target_finding.cc

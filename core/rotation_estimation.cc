@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/segments.h"
+#include "core/surf.h"
 
 namespace rovio {
 namespace {
@@ -38,6 +39,7 @@ void ValidateOptions(const RotationOptions& o) {
   RequireOption(o.orb_fast_threshold >= 1 && o.orb_fast_threshold <= 254, "orb_fast_threshold",
                 o.orb_fast_threshold, "[1, 254]");
   RequireOption(o.akaze_threshold > 0.0, "akaze_threshold", o.akaze_threshold, "> 0");
+  RequireOption(o.surf_hessian_threshold > 0.0, "surf_hessian_threshold", o.surf_hessian_threshold, "> 0");
   RequireOption(o.ratio_test > 0.0 && o.ratio_test <= 1.0, "ratio_test", o.ratio_test, "(0, 1]");
   RequireOption(o.max_row_difference_px > 0.0, "max_row_difference_px", o.max_row_difference_px, "> 0");
   RequireOption(o.max_orientation_difference_deg > 0.0 && o.max_orientation_difference_deg <= 180.0,
@@ -120,6 +122,12 @@ cv::Ptr<cv::Feature2D> MakeDetector(const RotationOptions& o) {
                              o.orb_fast_threshold);
     case RotationMethod::kAkaze:
       return cv::AKAZE::create(cv::AKAZE::DESCRIPTOR_MLDB, 0, 3, static_cast<float>(o.akaze_threshold));
+    case RotationMethod::kSurf: {
+      SurfOptions surf;
+      surf.hessian_threshold = o.surf_hessian_threshold;
+      surf.max_features = o.max_features;
+      return UprightSurf::create(surf);
+    }
     case RotationMethod::kPhase:
       break;
   }
@@ -140,21 +148,29 @@ ImageFeatures DetectFeatures(cv::Feature2D& detector, const cv::Mat& grey, const
 }
 
 // Lowe's ratio test from `before` to `after`; with `cross_check`, also the best
-// match back from `after` must be the same feature.
+// match back from `after` must be the same feature. With `same_laplacian`
+// (SURF), only features whose Laplacian signs (class_id) agree are candidates.
 std::vector<cv::DMatch> RatioTestMatches(const ImageFeatures& before, const ImageFeatures& after,
-                                         int norm, double ratio, bool cross_check) {
+                                         int norm, double ratio, bool cross_check, bool same_laplacian) {
   std::vector<cv::DMatch> kept;
   if (before.descriptors.empty() || after.descriptors.empty()) return kept;
   cv::BFMatcher matcher(norm);
+  const cv::Mat mask = same_laplacian ? SurfLaplacianMask(before.keypoints, after.keypoints) : cv::Mat();
   std::vector<std::vector<cv::DMatch>> forward;
-  matcher.knnMatch(before.descriptors, after.descriptors, forward, 2);
-  std::vector<cv::DMatch> backward;
-  if (cross_check) matcher.match(after.descriptors, before.descriptors, backward);
+  matcher.knnMatch(before.descriptors, after.descriptors, forward, 2, mask);
+  // One list per `after` feature (not compacted), so that it can be indexed.
+  std::vector<std::vector<cv::DMatch>> backward;
+  if (cross_check) {
+    matcher.knnMatch(after.descriptors, before.descriptors, backward, 1, mask.empty() ? cv::Mat() : cv::Mat(mask.t()));
+  }
   for (const std::vector<cv::DMatch>& candidates : forward) {
     if (candidates.empty()) continue;
     const cv::DMatch& best = candidates[0];
     if (candidates.size() > 1 && !(best.distance < ratio * candidates[1].distance)) continue;
-    if (cross_check && backward[best.trainIdx].trainIdx != best.queryIdx) continue;
+    if (cross_check) {
+      const std::vector<cv::DMatch>& back = backward[best.trainIdx];
+      if (back.empty() || back[0].trainIdx != best.queryIdx) continue;
+    }
     kept.push_back(best);
   }
   return kept;
@@ -322,6 +338,8 @@ const char* RotationMethodName(RotationMethod method) {
       return "akaze";
     case RotationMethod::kPhase:
       return "phase";
+    case RotationMethod::kSurf:
+      return "surf";
   }
   return "?";
 }
@@ -329,10 +347,10 @@ const char* RotationMethodName(RotationMethod method) {
 RotationMethod ParseRotationMethod(const std::string& name, const std::string& file,
                                    const std::string& field) {
   for (RotationMethod m : {RotationMethod::kSift, RotationMethod::kOrb, RotationMethod::kAkaze,
-                           RotationMethod::kPhase}) {
+                           RotationMethod::kPhase, RotationMethod::kSurf}) {
     if (name == RotationMethodName(m)) return m;
   }
-  throw InputError(file, field, "unknown value \"" + name + "\" (expected sift|orb|akaze|phase)");
+  throw InputError(file, field, "unknown value \"" + name + "\" (expected sift|orb|akaze|phase|surf)");
 }
 
 RotationEstimator::RotationEstimator(const RobotParams& params, Head head, const RotationOptions& options)
@@ -486,9 +504,10 @@ RotationEstimate RotationEstimator::EstimateWithFeatures(const cv::Mat& grey_bef
     estimate.reason = "no features in the band of one image (plain or black view)";
     return estimate;
   }
-  const int norm = options_.method == RotationMethod::kSift ? cv::NORM_L2 : cv::NORM_HAMMING;
+  const bool surf = options_.method == RotationMethod::kSurf;
+  const int norm = options_.method == RotationMethod::kSift || surf ? cv::NORM_L2 : cv::NORM_HAMMING;
   const std::vector<cv::DMatch> matches =
-      RatioTestMatches(before, after, norm, options_.ratio_test, options_.cross_check);
+      RatioTestMatches(before, after, norm, options_.ratio_test, options_.cross_check, surf);
   estimate.matches = static_cast<int>(matches.size());
 
   std::vector<cv::Point2d> from, to;

@@ -2,10 +2,10 @@
 
 // Yaw change of the robot between two frames taken while it turns in place (the
 // second paper, section III; the first paper's SURF median shift). Feature
-// methods (SIFT, ORB, AKAZE) match keypoints in a horizontal band of both images,
-// keep the matches a pure rotation can explain (same row, same orientation,
-// same scale) and take the median of the per-match angles; phase correlation
-// finds one global shift of the band. docs/rotation.md.
+// methods (SIFT, ORB, AKAZE, upright SURF) match keypoints in a horizontal band
+// of both images, keep the matches a pure rotation can explain (same row, same
+// orientation, same scale) and take the median of the per-match angles; phase
+// correlation finds one global shift of the band. docs/rotation.md.
 //
 // Sign: a counter-clockwise turn (positive yaw, to the left) moves the image
 // content to the right (u grows). The estimate is the robot's yaw change from
@@ -23,7 +23,8 @@
 
 namespace rovio {
 
-enum class RotationMethod { kSift, kOrb, kAkaze, kPhase };
+// kSurf: upright SURF (core/surf.h), the first paper's features.
+enum class RotationMethod { kSift, kOrb, kAkaze, kPhase, kSurf };
 
 // How an image shift becomes an angle.
 enum class ShiftToAngle {
@@ -35,7 +36,7 @@ enum class ShiftToAngle {
   kLinear,
 };
 
-const char* RotationMethodName(RotationMethod method);  // "sift", "orb", "akaze", "phase"
+const char* RotationMethodName(RotationMethod method);  // "sift", "orb", "akaze", "phase", "surf"
 RotationMethod ParseRotationMethod(const std::string& name, const std::string& file,
                                    const std::string& field);
 
@@ -51,10 +52,11 @@ struct RotationOptions {
   double band_bottom_fraction = 0.45;
 
   // Feature detection: few, strong features (the paper's "very high threshold").
-  int max_features = 500;                 // SIFT and ORB keep at most this many per image
+  int max_features = 500;                 // SIFT, ORB and SURF keep at most this many per image
   double sift_contrast_threshold = 0.04;  // cv::SIFT (OpenCV's default)
   int orb_fast_threshold = 10;            // cv::ORB (OpenCV: 20)
   double akaze_threshold = 0.0005;        // cv::AKAZE detector response (OpenCV: 0.001)
+  double surf_hessian_threshold = 0.0001; // U-SURF determinant, grey in [0, 1] (SurfOptions: 0.0004)
 
   // Matching: Lowe's ratio test, optionally mutual best matches.
   double ratio_test = 0.75;  // best distance < ratio * second best

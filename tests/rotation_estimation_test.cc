@@ -417,7 +417,7 @@ TEST(RotationInputTest, MethodNamesRoundTrip) {
   for (RotationMethod method : kAllMethods) {
     EXPECT_EQ(ParseRotationMethod(RotationMethodName(method), "f.json", "rotation.method"), method);
   }
-  const InputError e = ThrowsInputError([] { ParseRotationMethod("surf", "f.json", "rotation.method"); });
+  const InputError e = ThrowsInputError([] { ParseRotationMethod("brisk", "f.json", "rotation.method"); });
   EXPECT_EQ(e.file(), "f.json");
   EXPECT_EQ(e.field(), "rotation.method");
 }
