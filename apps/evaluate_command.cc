@@ -25,7 +25,7 @@ struct EvaluateArgs {
   std::string params;
   std::string report;
   std::vector<std::string> sections = {"ranging", "rotation", "map", "colors", "timing"};
-  std::vector<std::string> rotation = {"sift", "orb", "akaze", "phase", "commanded"};
+  std::vector<std::string> rotation = {"sift", "orb", "akaze", "surf", "phase", "commanded"};
   std::string split = "all";
   int threads = 0;
   bool quiet = false;
@@ -91,7 +91,7 @@ void RegisterEvaluateCommand(CLI::App& app) {
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--rotation-methods", args->rotation,
-                  "Turn estimators of the rotation section, comma-separated: sift,orb,akaze,phase,commanded")
+                  "Turn estimators of the rotation section, comma-separated: sift,orb,akaze,surf,phase,commanded")
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--split", args->split,

@@ -5,14 +5,17 @@
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <map>
 #include <optional>
 
 #include "core/allocator_tuning.h"
+#include "core/cell_decomposition_planner.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/magnification_ranging.h"
 #include "core/map_output.h"
 #include "core/path_planner.h"
 #include "core/robot_params.h"
@@ -38,21 +41,34 @@ Eigen::Vector2d ParsePoint(const std::string& text, const std::string& flag) {
   }
 }
 
+// Plans with A* ("astar") or the cell decomposition ("cells"); prints the path
+// with its length, clearance (to the nearest occupied cell) and planning time.
 int RunPlan(const std::string& map_yaml, const std::string& from, const std::string& to, double radius_m,
-            bool unknown_free) {
+            bool unknown_free, const std::string& planner) {
   const rovio::RosMap map = rovio::LoadRosMap(map_yaml);
   const rovio::OccupancyGrid grid = rovio::RosMapToGrid(map);
-  rovio::PlannerOptions options;
-  options.robot_radius_m = radius_m;
-  options.unknown_is_free = unknown_free;
-  const rovio::PathPlan plan = rovio::PlanPath(grid, ParsePoint(from, "--from"), ParsePoint(to, "--to"), options);
+  rovio::CellPlannerOptions options;
+  options.planner.robot_radius_m = radius_m;
+  options.planner.unknown_is_free = unknown_free;
+  const Eigen::Vector2d start = ParsePoint(from, "--from"), goal = ParsePoint(to, "--to");
+  const auto began = std::chrono::steady_clock::now();
+  const rovio::PathPlan plan = planner == "cells" ? rovio::PlanPathByCells(grid, start, goal, options)
+                                                  : rovio::PlanPath(grid, start, goal, options.planner);
+  const double planning_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - began).count();
   if (!plan.ok()) {
     std::cerr << "rovio-mapper plan: no path: " << plan.message << "\n";
     return 3;
   }
   rovio::Json waypoints = rovio::Json::array();
   for (const Eigen::Vector2d& p : plan.waypoints) waypoints.push_back({p.x(), p.y()});
-  std::cout << rovio::Json{{"length_m", plan.length_m}, {"waypoints", waypoints}}.dump() << "\n";
+  // clearance_m is null when the map has no occupied cell.
+  std::cout << rovio::Json{{"planner", planner},
+                           {"length_m", plan.length_m},
+                           {"clearance_m", rovio::PathClearance(grid, plan.waypoints)},
+                           {"planning_ms", planning_ms},
+                           {"waypoints", waypoints}}
+                   .dump()
+            << "\n";
   return 0;
 }
 
@@ -157,11 +173,26 @@ int main(int argc, char** argv) {
   app.add_flag("--no-uprights", no_uprights,
                "Edges: an edge with floor-coloured pixels above it never counts (default: it does at the foot of a "
                "thin upright, a leg the floor model takes for floor)");
+  bool magnification = false;
+  std::string magnification_features = "sift";
+  app.add_flag("--magnification", magnification,
+               "Also map obstacles ranged by feature magnification from the dataset's forward pairs (rovio synth "
+               "--sets ...,scan,forward): obstacle cells only, never free space (docs/magnification.md)");
+  app.add_option("--magnification-features", magnification_features, "--magnification: the features matched")
+      ->check(CLI::IsMember({"sift", "orb", "akaze"}))
+      ->capture_default_str();
+  double magnification_max_range_m = 4.0;
+  app.add_option("--magnification-max-range", magnification_max_range_m,
+                 "--magnification: points farther than this from the second camera are left out, metres (the lab's "
+                 "desk top is only in view from 2.5 m on)")
+      ->check(CLI::Range(0.2, 20.0))
+      ->capture_default_str();
   app.add_flag("--oracle", options.oracle, "Use the dataset's pose_truth (evaluation only)");
   app.add_flag("--quiet", quiet, "No progress on stderr");
 
-  CLI::App* plan = app.add_subcommand("plan", "Shortest path on a map (A* on the grid inflated by the robot radius)");
-  std::string map_yaml, from, to;
+  CLI::App* plan = app.add_subcommand(
+      "plan", "Shortest path on a map (A* on the grid inflated by the robot radius, or the cell decomposition)");
+  std::string map_yaml, from, to, planner = "astar";
   double radius_m = 0.18;
   bool unknown_free = false;
   plan->add_option("--map", map_yaml, "map.yaml written by rovio-mapper")->required();
@@ -169,10 +200,15 @@ int main(int argc, char** argv) {
   plan->add_option("--to", to, "Goal X,Y in metres")->required();
   plan->add_option("--radius", radius_m, "Robot radius, metres")->check(CLI::Range(0.0, 5.0))->capture_default_str();
   plan->add_flag("--unknown-free", unknown_free, "Plan through unknown cells");
+  plan->add_option("--planner", planner,
+                   "astar: A* on the inflated grid; cells: the first paper's trapezoidal cell decomposition and "
+                   "Dijkstra over the midpoints of the cells' borders")
+      ->check(CLI::IsMember({"astar", "cells"}))
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);
-    if (*plan) return RunPlan(map_yaml, from, to, radius_m, unknown_free);
+    if (*plan) return RunPlan(map_yaml, from, to, radius_m, unknown_free, planner);
     if (params_path.empty() || scan_dir.empty() || out_dir.empty()) {
       throw CLI::RequiredError("--params, --scan and --out");
     }
@@ -205,9 +241,43 @@ int main(int argc, char** argv) {
     // The true floor plan, read (and checked) before the long work.
     const rovio::FloorPlanTruth truth =
         rovio::FloorPlanFromSceneTruth(dataset.scene_truth, dataset.PathOf("manifest.json"));
-    const rovio::MapResult result = rovio::MapScan(dataset, params, params_path, options);
+    if (magnification && rovio::ForwardPairs(dataset).empty()) {
+      throw rovio::InputError(dataset.PathOf("manifest.json"), "frames",
+                              "--magnification needs forward frames (a straight drive from scan steps: rovio synth "
+                              "--sets scan,forward), this dataset has none");
+    }
+    rovio::MapResult result = rovio::MapScan(dataset, params, params_path, options);
+    rovio::Json magnification_summary;
+    if (magnification) {
+      // Ranged by magnification, added as obstacle cells at the mapper's pose of each pair's scan step.
+      rovio::MagnificationOptions method;
+      method.features = rovio::ParseMagnificationFeatures(magnification_features, "", "--magnification-features");
+      const std::vector<rovio::PairMagnification> pairs = rovio::RangeForwardPairs(dataset, params, params_path, method);
+      std::map<std::pair<int, int>, rovio::Pose2D> poses;
+      for (const rovio::StepResult& s : result.steps) poses[{s.station, s.step}] = s.pose;
+      rovio::MagnifiedObstacleOptions obstacles_options;
+      obstacles_options.max_range_m = magnification_max_range_m;
+      const rovio::MagnifiedObstacles added = rovio::AddMagnifiedObstacles(
+          pairs, params,
+          [&](int station, int step) -> std::optional<rovio::Pose2D> {
+            const auto it = poses.find({station, step});
+            return it == poses.end() ? std::nullopt : std::optional<rovio::Pose2D>(it->second);
+          },
+          obstacles_options, result.grid);
+      int ranged = 0;
+      for (const rovio::PairMagnification& p : pairs) ranged += static_cast<int>(p.result.points.size());
+      magnification_summary = {{"features", magnification_features}, {"pairs", added.pairs},
+                               {"points_ranged", ranged}, {"points_mapped", added.points_world.size()},
+                               {"cells", added.cells}};
+      if (!quiet) {
+        std::cerr << "rovio-mapper: magnification: " << added.pairs << " forward pairs, " << ranged
+                  << " points ranged, " << added.points_world.size() << " above the cameras within "
+                  << magnification_max_range_m << " m, " << added.cells << " obstacle cells\n";
+      }
+    }
     // The map against the truth: the numbers `rovio evaluate` reports (eval/map_result_comparison.h).
     rovio::Json extras = rovio::Json::object();
+    if (!magnification_summary.is_null()) extras["magnification"] = magnification_summary;
     std::optional<rovio::MapComparison> metrics;
     if (!truth.empty()) {
       metrics = rovio::CompareMapResult(result, truth, options).comparison;

@@ -51,7 +51,18 @@ void RegisterSynthCommand(CLI::App& app) {
   synth->add_option("--world", args->options.world,
                     "World: built-in name (" + JoinNames(BuiltinWorldNames()) + ") or a scene JSON file")
       ->capture_default_str();
-  synth->add_option("--sets", args->sets, "Comma-separated sets to render")->capture_default_str();
+  synth->add_option("--sets", args->sets,
+                    "Comma-separated sets to render (also: forward, the image pairs of ranging by magnification, "
+                    "with scan)")
+      ->capture_default_str();
+  synth->add_option("--forward-m", args->options.forward_m,
+                    "forward set: straight drive between the two images of a pair, metres")
+      ->check(CLI::Range(0.01, 2.0))
+      ->capture_default_str();
+  synth->add_option("--forward-every", args->options.forward_every,
+                    "forward set: a pair at every n-th step of each scan station (0, n, 2n, ...)")
+      ->check(CLI::Range(1, 360))
+      ->capture_default_str();
   synth->add_option("--seed", args->options.seed, "Random seed (same seed, same bytes)")
       ->transform(CLI::Validator(
           [](std::string& text) {

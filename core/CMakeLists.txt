@@ -5,6 +5,7 @@ add_library(rovio_core
   base_row_extraction.cc
   bearing.cc
   camera_model.cc
+  cell_decomposition_planner.cc
   color_table.cc
   dataset.cc
   delimited_rows.cc
@@ -16,6 +17,7 @@ add_library(rovio_core
   head_agreement.cc
   json_fields.cc
   lost_turn.cc
+  magnification_ranging.cc
   map_output.cc
   navigation.cc
   occupancy_grid.cc

@@ -1,5 +1,6 @@
 #include "core/dataset.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -14,7 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::set<std::string> kSets = {"calibration", "scan", "colors", "chessboard"};
+const std::set<std::string> kSets = {"calibration", "scan", "colors", "chessboard", "forward"};
 const std::set<std::string> kHeads = {"down", "up"};
 const std::set<std::string> kSplits = {"train", "test"};
 
@@ -94,8 +95,9 @@ Frame FrameFromJson(const JsonFields& f, const std::string& dir) {
   frame.set = f.Choice("set", kSets);
   const bool calibration = frame.set == "calibration";
   const bool scan = frame.set == "scan";
+  const bool forward = frame.set == "forward";
 
-  if ((calibration || scan) && !f.Has("head")) {
+  if ((calibration || scan || forward) && !f.Has("head")) {
     f.Fail("head", "missing required field (" + frame.set + " frames need one)");
   }
   if (f.Has("head")) {
@@ -115,13 +117,26 @@ Frame FrameFromJson(const JsonFields& f, const std::string& dir) {
   if (f.Has("obstacle")) frame.obstacle = f.String("obstacle");
 
   for (const char* key : {"station", "step"}) {
-    if (scan && !f.Has(key)) f.Fail(key, "missing required field (scan frames need one)");
+    if ((scan || forward) && !f.Has(key)) {
+      f.Fail(key, "missing required field (" + frame.set + " frames need one)");
+    }
   }
   if (f.Has("station")) frame.station = f.Integer("station", 0);
   if (f.Has("step")) frame.step = f.Integer("step", 0);
   if (f.Has("commanded_yaw_deg")) frame.commanded_yaw_deg = f.Number("commanded_yaw_deg");
+  if (forward && !f.Has("commanded_move")) {
+    f.Fail("commanded_move", "missing required field (forward frames need the move from their scan frame)");
+  }
   if (auto move = f.OptionalObject("commanded_move")) {
     frame.commanded_move = CommandedMoveFromJson(*move);
+    if (forward && !(frame.commanded_move->forward_m > 0.0)) {
+      move->Fail("forward_m", "value " + FormatNumber(frame.commanded_move->forward_m) +
+                                  " must be > 0 (a forward frame is a drive straight ahead)");
+    }
+    if (forward && frame.commanded_move->yaw_deg != 0.0) {
+      move->Fail("yaw_deg", "value " + FormatNumber(frame.commanded_move->yaw_deg) +
+                                " must be 0 (a forward frame is a drive straight ahead)");
+    }
   }
   if (auto pose = f.OptionalObject("pose_truth")) frame.pose_truth = FramePoseFromJson(*pose);
   if (auto masks = f.OptionalObject("masks")) frame.masks = MasksFromJson(*masks, dir);
@@ -130,10 +145,11 @@ Frame FrameFromJson(const JsonFields& f, const std::string& dir) {
   return frame;
 }
 
-// Ids are unique, and no scan station/step/head is photographed twice.
+// Ids are unique, no scan (or forward) station/step/head is photographed
+// twice, and every forward frame has the scan frame it drove from.
 void CheckFramesUnique(const std::vector<Frame>& frames, const std::string& file) {
   std::map<std::string, size_t> ids;
-  std::map<std::tuple<int, int, Head>, size_t> scan_shots;
+  std::map<std::tuple<int, int, Head>, size_t> scan_shots, forward_shots;
   for (size_t i = 0; i < frames.size(); ++i) {
     const Frame& frame = frames[i];
     const std::string path = "frames[" + std::to_string(i) + "]";
@@ -143,15 +159,23 @@ void CheckFramesUnique(const std::vector<Frame>& frames, const std::string& file
                        "duplicate frame id \"" + frame.id + "\" (first used by frames[" +
                            std::to_string(id->second) + "])");
     }
-    if (frame.set != "scan") continue;
-    const auto [shot, shot_new] =
-        scan_shots.emplace(std::make_tuple(*frame.station, *frame.step, *frame.head), i);
+    if (frame.set != "scan" && frame.set != "forward") continue;
+    auto& shots = frame.set == "scan" ? scan_shots : forward_shots;
+    const auto [shot, shot_new] = shots.emplace(std::make_tuple(*frame.station, *frame.step, *frame.head), i);
     if (!shot_new) {
       throw InputError(file, path,
-                       "scan station " + std::to_string(*frame.station) + ", step " +
+                       frame.set + " station " + std::to_string(*frame.station) + ", step " +
                            std::to_string(*frame.step) + ", head " + HeadName(*frame.head) +
                            " already taken by frames[" + std::to_string(shot->second) + "]");
     }
+  }
+  for (const auto& [key, i] : forward_shots) {
+    if (scan_shots.count(key)) continue;
+    const Frame& frame = frames[i];
+    throw InputError(file, "frames[" + std::to_string(i) + "]",
+                     "forward frame of station " + std::to_string(*frame.station) + ", step " +
+                         std::to_string(*frame.step) + ", head " + HeadName(*frame.head) +
+                         " has no scan frame of that station, step and head to pair with");
   }
 }
 
@@ -256,6 +280,22 @@ std::vector<const Frame*> Dataset::FramesOfSet(const std::string& set) const {
     if (frame.set == set) out.push_back(&frame);
   }
   return out;
+}
+
+std::vector<ForwardPair> ForwardPairs(const Dataset& dataset) {
+  std::map<std::tuple<int, int, Head>, const Frame*> scan;
+  for (const Frame* frame : dataset.FramesOfSet("scan")) scan[{*frame->station, *frame->step, *frame->head}] = frame;
+  std::vector<ForwardPair> pairs;
+  for (const Frame* frame : dataset.FramesOfSet("forward")) {
+    const auto it = scan.find({*frame->station, *frame->step, *frame->head});
+    if (it == scan.end() || !frame->commanded_move) continue;  // LoadDataset rejects both
+    pairs.push_back({it->second, frame, frame->commanded_move->forward_m});
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const ForwardPair& a, const ForwardPair& b) {
+    return std::make_tuple(*a.first->station, *a.first->step, *a.first->head) <
+           std::make_tuple(*b.first->station, *b.first->step, *b.first->head);
+  });
+  return pairs;
 }
 
 Dataset LoadDataset(const std::string& dir) {

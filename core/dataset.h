@@ -37,7 +37,7 @@ struct Board {
 struct Frame {
   std::string id;
   std::string image;  // relative to the dataset folder
-  std::string set;    // calibration | scan | colors | chessboard
+  std::string set;    // calibration | scan | colors | chessboard | forward
   std::optional<Head> head;
   std::optional<double> distance_m;  // calibration: camera to obstacle face, horizontal
   std::optional<std::string> obstacle;  // calibration: label of the obstacle used
@@ -68,6 +68,17 @@ struct Dataset {
 Dataset LoadDataset(const std::string& dir);
 Dataset DatasetFromJson(const Json& json, const std::string& dir, const std::string& file);
 Json DatasetToJson(const Dataset& dataset);
+
+// A `forward` frame and the `scan` frame (same station, step and head) it was
+// taken from after a straight drive of move_m (its commanded_move.forward_m):
+// the image pair of ranging by magnification (core/magnification_ranging.h).
+struct ForwardPair {
+  const Frame* first = nullptr;   // the scan frame
+  const Frame* second = nullptr;  // the forward frame
+  double move_m = 0.0;
+};
+// Every pair of a loaded dataset, by station, step and head; empty without forward frames.
+std::vector<ForwardPair> ForwardPairs(const Dataset& dataset);
 void SaveManifest(const Dataset& dataset);  // atomic, DIR/manifest.json
 
 // Exact per-column truth of one rendered frame ("rovio-column-truth", version 1):

@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <queue>
@@ -93,39 +94,47 @@ std::vector<Eigen::Vector2d> TurningPoints(const GridGeometry& geometry, const s
   return points;
 }
 
-bool LineOfSight(const GridGeometry& geometry, const cv::Mat1b& blocked, const Eigen::Vector2d& a,
-                 const Eigen::Vector2d& b) {
-  bool clear = true;
-  TraceCells(geometry, a, b, [&](const CellCrossing& crossing) {
-    clear = geometry.Contains(crossing.cell) && !blocked(crossing.cell);
-    return clear;
-  });
-  return clear;
+// Distance from p to the axis-aligned box [lo, hi] (0 inside).
+double PointBoxDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  return (lo - p).cwiseMax(p - hi).cwiseMax(0.0).norm();
 }
 
-// Greedy: from each kept point, jump to the farthest later point in sight.
-std::vector<Eigen::Vector2d> Shortcut(const GridGeometry& geometry, const cv::Mat1b& blocked,
-                                      const std::vector<Eigen::Vector2d>& points) {
-  std::vector<Eigen::Vector2d> kept = {points.front()};
-  size_t at = 0;
-  while (at + 1 < points.size()) {
-    size_t next = at + 1;  // neighbours along the grid path are kept even if the check fails
-    for (size_t j = points.size() - 1; j > at + 1; --j) {
-      if (LineOfSight(geometry, blocked, points[at], points[j])) {
-        next = j;
-        break;
-      }
+double PointSegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double squared = ab.squaredNorm();
+  const double t = squared > 0.0 ? std::clamp((p - a).dot(ab) / squared, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
+// Liang-Barsky: whether the segment a-b meets the closed box [lo, hi].
+bool SegmentMeetsBox(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& lo,
+                     const Eigen::Vector2d& hi) {
+  double t0 = 0.0, t1 = 1.0;
+  const Eigen::Vector2d d = b - a;
+  for (int axis = 0; axis < 2; ++axis) {
+    if (d[axis] == 0.0) {
+      if (a[axis] < lo[axis] || a[axis] > hi[axis]) return false;
+      continue;
     }
-    kept.push_back(points[next]);
-    at = next;
+    double enter = (lo[axis] - a[axis]) / d[axis], leave = (hi[axis] - a[axis]) / d[axis];
+    if (enter > leave) std::swap(enter, leave);
+    t0 = std::max(t0, enter);
+    t1 = std::min(t1, leave);
+    if (t0 > t1) return false;
   }
-  return kept;
+  return true;
 }
 
-double PolylineLength(const std::vector<Eigen::Vector2d>& points) {
-  double length = 0.0;
-  for (size_t i = 1; i < points.size(); ++i) length += (points[i] - points[i - 1]).norm();
-  return length;
+// Two disjoint convex sets are nearest at a vertex of one of them: the segment's
+// end points against the box, the box's corners against the segment.
+double SegmentBoxDistance(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& lo,
+                          const Eigen::Vector2d& hi) {
+  if (SegmentMeetsBox(a, b, lo, hi)) return 0.0;
+  double best = std::min(PointBoxDistance(a, lo, hi), PointBoxDistance(b, lo, hi));
+  for (const Eigen::Vector2d& corner : {lo, hi, Eigen::Vector2d(lo.x(), hi.y()), Eigen::Vector2d(hi.x(), lo.y())}) {
+    best = std::min(best, PointSegmentDistance(corner, a, b));
+  }
+  return best;
 }
 
 }  // namespace
@@ -184,11 +193,64 @@ cv::Mat1b InflatedObstacles(const OccupancyGrid& grid, double robot_radius_m, bo
   return blocked;
 }
 
-PathPlan PlanPath(const OccupancyGrid& grid, const Eigen::Vector2d& start_xy, const Eigen::Vector2d& goal_xy,
-                  const PlannerOptions& options) {
+bool SegmentIsClear(const GridGeometry& geometry, const cv::Mat1b& blocked, const Eigen::Vector2d& a,
+                    const Eigen::Vector2d& b) {
+  bool clear = true;
+  TraceCells(geometry, a, b, [&](const CellCrossing& crossing) {
+    clear = geometry.Contains(crossing.cell) && !blocked(crossing.cell);
+    return clear;
+  });
+  return clear;
+}
+
+std::vector<Eigen::Vector2d> ShortcutWaypoints(const GridGeometry& geometry, const cv::Mat1b& blocked,
+                                               const std::vector<Eigen::Vector2d>& points) {
+  if (points.size() < 3) return points;
+  std::vector<Eigen::Vector2d> kept = {points.front()};
+  size_t at = 0;
+  while (at + 1 < points.size()) {
+    size_t next = at + 1;  // neighbours along the path are kept even if the check fails
+    for (size_t j = points.size() - 1; j > at + 1; --j) {
+      if (SegmentIsClear(geometry, blocked, points[at], points[j])) {
+        next = j;
+        break;
+      }
+    }
+    kept.push_back(points[next]);
+    at = next;
+  }
+  return kept;
+}
+
+double PolylineLength(const std::vector<Eigen::Vector2d>& points) {
+  double length = 0.0;
+  for (size_t i = 1; i < points.size(); ++i) length += (points[i] - points[i - 1]).norm();
+  return length;
+}
+
+double PathClearance(const OccupancyGrid& grid, const std::vector<Eigen::Vector2d>& waypoints) {
+  const GridGeometry& g = grid.geometry();
+  const cv::Mat1b states = grid.States();
+  double best = std::numeric_limits<double>::infinity();
+  if (waypoints.empty()) return best;
+  for (int row = 0; row < g.rows; ++row) {
+    for (int col = 0; col < g.cols; ++col) {
+      if (states(row, col) != static_cast<uint8_t>(CellState::kOccupied)) continue;
+      const Eigen::Vector2d lo(g.origin_x_m + col * g.cell_m, g.origin_y_m + row * g.cell_m);
+      const Eigen::Vector2d hi = lo + Eigen::Vector2d::Constant(g.cell_m);
+      if (waypoints.size() == 1) best = std::min(best, PointBoxDistance(waypoints[0], lo, hi));
+      for (size_t i = 1; i < waypoints.size() && best > 0.0; ++i) {
+        best = std::min(best, SegmentBoxDistance(waypoints[i - 1], waypoints[i], lo, hi));
+      }
+    }
+  }
+  return best;
+}
+
+PathPlan CheckStartAndGoal(const OccupancyGrid& grid, const cv::Mat1b& blocked, const Eigen::Vector2d& start_xy,
+                           const Eigen::Vector2d& goal_xy, const PlannerOptions& options) {
   if (!start_xy.allFinite()) throw InputError("", "start", "non-finite coordinates " + FormatPoint(start_xy));
   if (!goal_xy.allFinite()) throw InputError("", "goal", "non-finite coordinates " + FormatPoint(goal_xy));
-  const cv::Mat1b blocked = InflatedObstacles(grid, options.robot_radius_m, options.unknown_is_free);
   const GridGeometry& g = grid.geometry();
   const cv::Point start = g.CellOf(start_xy), goal = g.CellOf(goal_xy);
   if (!g.Contains(start)) return Failure(PlanStatus::kStartOutside, "start " + FormatPoint(start_xy) + " is outside the map");
@@ -200,16 +262,30 @@ PathPlan PlanPath(const OccupancyGrid& grid, const Eigen::Vector2d& start_xy, co
   };
   if (blocked(start)) return Failure(PlanStatus::kStartBlocked, "start " + FormatPoint(start_xy) + " " + why_blocked(start));
   if (blocked(goal)) return Failure(PlanStatus::kGoalBlocked, "goal " + FormatPoint(goal_xy) + " " + why_blocked(goal));
+  PathPlan plan;
+  plan.status = PlanStatus::kOk;
+  return plan;
+}
 
-  const std::vector<cv::Point> cells = SearchCells(blocked, start, goal);
-  if (cells.empty()) {
-    return Failure(PlanStatus::kNoPath, "no path from " + FormatPoint(start_xy) + " to " + FormatPoint(goal_xy) +
-                                            " for a robot of radius " + std::to_string(options.robot_radius_m) + " m");
-  }
+std::string NoPathMessage(const Eigen::Vector2d& start_xy, const Eigen::Vector2d& goal_xy, double robot_radius_m) {
+  return "no path from " + FormatPoint(start_xy) + " to " + FormatPoint(goal_xy) + " for a robot of radius " +
+         std::to_string(robot_radius_m) + " m";
+}
+
+PathPlan PlanPath(const OccupancyGrid& grid, const Eigen::Vector2d& start_xy, const Eigen::Vector2d& goal_xy,
+                  const PlannerOptions& options) {
+  if (!start_xy.allFinite()) throw InputError("", "start", "non-finite coordinates " + FormatPoint(start_xy));
+  if (!goal_xy.allFinite()) throw InputError("", "goal", "non-finite coordinates " + FormatPoint(goal_xy));
+  const cv::Mat1b blocked = InflatedObstacles(grid, options.robot_radius_m, options.unknown_is_free);
+  const PathPlan ends = CheckStartAndGoal(grid, blocked, start_xy, goal_xy, options);
+  if (!ends.ok()) return ends;
+  const GridGeometry& g = grid.geometry();
+  const std::vector<cv::Point> cells = SearchCells(blocked, g.CellOf(start_xy), g.CellOf(goal_xy));
+  if (cells.empty()) return Failure(PlanStatus::kNoPath, NoPathMessage(start_xy, goal_xy, options.robot_radius_m));
   PathPlan plan;
   plan.status = PlanStatus::kOk;
   plan.waypoints = TurningPoints(g, cells, start_xy, goal_xy);
-  if (options.shortcut) plan.waypoints = Shortcut(g, blocked, plan.waypoints);
+  if (options.shortcut) plan.waypoints = ShortcutWaypoints(g, blocked, plan.waypoints);
   plan.length_m = PolylineLength(plan.waypoints);
   return plan;
 }

@@ -42,6 +42,35 @@ cv::Mat1f ClearanceMap(const OccupancyGrid& grid, bool unknown_is_free);
 // 255 where the robot's centre may not be (clearance < robot_radius_m), else 0.
 cv::Mat1b InflatedObstacles(const OccupancyGrid& grid, double robot_radius_m, bool unknown_is_free);
 
+// Whether the segment a-b (world frame) crosses only cells of the grid of
+// `geometry` that are 0 in `blocked` (e.g. InflatedObstacles): the line-of-sight
+// check of the shortcut pass, shared by the planners.
+bool SegmentIsClear(const GridGeometry& geometry, const cv::Mat1b& blocked, const Eigen::Vector2d& a,
+                    const Eigen::Vector2d& b);
+
+// Greedy line-of-sight smoothing: from each kept point, jump to the farthest
+// later point whose segment is clear (SegmentIsClear); neighbours are kept even
+// when their segment is not.
+std::vector<Eigen::Vector2d> ShortcutWaypoints(const GridGeometry& geometry, const cv::Mat1b& blocked,
+                                               const std::vector<Eigen::Vector2d>& points);
+
+double PolylineLength(const std::vector<Eigen::Vector2d>& points);
+
+// The smallest distance in metres from the polyline to an occupied cell (the
+// cell's square, exactly: 0 when the path enters one). Unknown cells do not
+// count: this is how near the path comes to something seen. +infinity when the
+// grid has no occupied cell; the single point for a one-point path.
+double PathClearance(const OccupancyGrid& grid, const std::vector<Eigen::Vector2d>& waypoints);
+
+// The checks every planner makes before searching, with the statuses and
+// messages of PlanPath: start/goal non-finite (InputError), outside the grid, or
+// blocked in `blocked` (the inflated grid). kOk with no waypoints when both are fine.
+PathPlan CheckStartAndGoal(const OccupancyGrid& grid, const cv::Mat1b& blocked, const Eigen::Vector2d& start_xy,
+                           const Eigen::Vector2d& goal_xy, const PlannerOptions& options);
+
+// "no path from (x, y) to (x, y) for a robot of radius r m".
+std::string NoPathMessage(const Eigen::Vector2d& start_xy, const Eigen::Vector2d& goal_xy, double robot_radius_m);
+
 // Start and goal in the world frame. Never throws for an unreachable goal: the
 // status says why there is no path (start or goal outside the grid, within
 // robot_radius_m of an obstacle, or no connection). Bad options throw InputError.

@@ -20,7 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::set<std::string> kSets = {"calibration", "scan", "colors", "chessboard"};
+const std::set<std::string> kSets = {"calibration", "scan", "colors", "chessboard", "forward"};
 constexpr const char* kIgnoreMask = "ignore";
 
 // What the check learnt about one frame (fields absent when missing or bad).
@@ -167,7 +167,8 @@ std::optional<int> IntegerField(Checker& c, FrameFacts& facts, const Json& frame
 
 void CheckSetFields(Checker& c, FrameFacts& facts, const Json& frame) {
   const bool calibration = facts.set == "calibration", scan = facts.set == "scan";
-  facts.head = StringField(c, facts, frame, "head", calibration || scan, {"down", "up"});
+  const bool forward = facts.set == "forward";  // like a scan frame, plus its commanded_move
+  facts.head = StringField(c, facts, frame, "head", calibration || scan || forward, {"down", "up"});
   if (frame.contains("distance_m") && !frame["distance_m"].is_null()) {
     const Json& d = frame["distance_m"];
     if (!d.is_number() || !(d.get<double>() > 0.0 && d.get<double>() < 100.0)) {
@@ -178,8 +179,11 @@ void CheckSetFields(Checker& c, FrameFacts& facts, const Json& frame) {
   } else if (calibration) {
     c.FrameProblem(facts, "distance_m", "missing required field (calibration frames need one)");
   }
-  facts.station = IntegerField(c, facts, frame, "station", scan);
-  facts.step = IntegerField(c, facts, frame, "step", scan);
+  facts.station = IntegerField(c, facts, frame, "station", scan || forward);
+  facts.step = IntegerField(c, facts, frame, "step", scan || forward);
+  if (forward && (!frame.contains("commanded_move") || !frame["commanded_move"].is_object())) {
+    c.FrameProblem(facts, "commanded_move", "missing required field (forward frames need the move from their scan frame)");
+  }
   if (calibration && !facts.step) {
     c.FrameProblem(facts, "step", "missing: rovio calibrate pairs the two heads of a placement by step");
   }
@@ -215,6 +219,14 @@ void CheckWithCoreReader(Checker& c, Json& top, const Json& frame, FrameFacts& f
   if (facts.had_problem || !frame.is_object()) return;
   Json& single = top;
   single["frames"] = Json::array({frame});
+  if (facts.set == "forward") {
+    // Alone, a forward frame lacks its scan frame; CheckAcrossFrames checks that pairing.
+    Json partner = frame;
+    partner["id"] = frame.value("id", std::string()) + " (scan partner)";
+    partner["set"] = "scan";
+    partner.erase("commanded_move");
+    single["frames"].push_back(partner);
+  }
   try {
     DatasetFromJson(single, c.dir(), c.manifest());
   } catch (const InputError& e) {
@@ -268,6 +280,29 @@ void CheckAcrossFrames(Checker& c, const std::vector<FrameFacts>& frames) {
                *f.head + " taken twice";
       },
       "");
+  // Forward frames: one per scan station, step and head, each with its scan frame.
+  CheckUnique<std::tuple<int, int, std::string>>(
+      c, frames,
+      [](const FrameFacts& f) -> std::optional<std::tuple<int, int, std::string>> {
+        if (f.set != "forward" || !f.station || !f.step || !f.head) return std::nullopt;
+        return std::make_tuple(*f.station, *f.step, *f.head);
+      },
+      [](const FrameFacts& f) {
+        return "forward station " + std::to_string(*f.station) + ", step " + std::to_string(*f.step) + ", head " +
+               *f.head + " taken twice";
+      },
+      "");
+  std::set<std::tuple<int, int, std::string>> scan_shots;
+  for (const FrameFacts& f : frames) {
+    if (f.set == "scan" && f.station && f.step && f.head) scan_shots.insert({*f.station, *f.step, *f.head});
+  }
+  for (const FrameFacts& f : frames) {
+    if (f.set != "forward" || !f.station || !f.step || !f.head) continue;
+    if (scan_shots.count({*f.station, *f.step, *f.head})) continue;
+    c.Problem(c.manifest(), f.path,
+              "forward frame of station " + std::to_string(*f.station) + ", step " + std::to_string(*f.step) +
+                  ", head " + *f.head + " has no scan frame of that station, step and head to pair with");
+  }
   CheckUnique<std::pair<int, std::string>>(
       c, frames,
       [](const FrameFacts& f) -> std::optional<std::pair<int, std::string>> {

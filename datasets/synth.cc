@@ -250,6 +250,46 @@ void PlanScan(const std::shared_ptr<const Renderer>& renderer, const RobotParams
   plan.summary.scan_steps = scan.steps;
 }
 
+// The `forward` set: the scan's own poses (its jobs already planned), every
+// forward_every-th step driven options.forward_m straight ahead. The light is
+// the scan step's (the two images are seconds apart); the drive is exact (a
+// "known distance": a real Rovio's odometry error would scale every range of
+// the pair by one factor).
+void PlanForward(const Scene& world, const SynthOptions& options, Plan& plan) {
+  const size_t scan_jobs = plan.jobs.size();
+  std::set<std::pair<int, int>> blocked;
+  for (size_t i = 0; i < scan_jobs; ++i) {
+    const Job scan = plan.jobs[i];
+    if (scan.frame.set != "scan" || *scan.frame.step % options.forward_every != 0) continue;
+    Pose2D pose = scan.pose;
+    pose.x_m += options.forward_m * std::cos(pose.yaw_rad);
+    pose.y_m += options.forward_m * std::sin(pose.yaw_rad);
+    const std::pair<int, int> key(*scan.frame.station, *scan.frame.step);
+    if (FloorClearanceM(world, {pose.x_m, pose.y_m}) < 0.15) {
+      if (blocked.insert(key).second) ++plan.summary.forward_blocked;
+      continue;
+    }
+    Job job = scan;
+    job.pose = pose;
+    job.noise_seed = NoiseSeed(plan);
+    job.write_truth = false;
+    std::ostringstream id;
+    id << "fwd_s" << key.first << "_k" << std::setw(2) << std::setfill('0') << key.second << '_'
+       << HeadName(scan.head);
+    job.frame = Frame{};
+    job.frame.id = id.str();
+    job.frame.set = "forward";
+    job.frame.head = scan.head;
+    job.frame.station = key.first;
+    job.frame.step = key.second;
+    job.frame.commanded_move = CommandedMove{options.forward_m, 0.0};
+    job.frame.pose_truth = FramePose{Round6(pose.x_m), Round6(pose.y_m),
+                                     Round6(std::remainder(RadToDeg(pose.yaw_rad), 360.0))};
+    plan.jobs.push_back(job);
+    if (scan.head == Head::kDown) ++plan.summary.forward_pairs;
+  }
+}
+
 void PlanColors(const std::shared_ptr<const Renderer>& renderer, const RobotParams& robot,
                 const SynthOptions& options, std::mt19937_64& rng, Plan& plan, const RenderOptions& render) {
   const Scene& world = renderer->scene();
@@ -410,9 +450,20 @@ RobotParams LoadRobot(const std::string& name_or_path) {
 SynthSummary Synthesize(const std::string& out_dir, const SynthOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   for (const std::string& set : options.sets) {
-    if (!kSynthSets.count(set)) throw InputError("", "--sets", "unknown set \"" + set + "\" (expected calibration|chessboard|scan|colors)");
+    if (!kSynthSets.count(set) && !kSynthOptionalSets.count(set)) {
+      throw InputError("", "--sets", "unknown set \"" + set + "\" (expected calibration|chessboard|scan|colors|forward)");
+    }
   }
   if (options.sets.empty()) throw InputError("", "--sets", "no set to render");
+  if (options.sets.count("forward") && !options.sets.count("scan")) {
+    throw InputError("", "--sets", "the forward set drives from the scan's steps: add scan");
+  }
+  if (!(options.forward_m >= 0.01 && options.forward_m <= 2.0)) {
+    throw InputError("", "--forward-m", "value " + std::to_string(options.forward_m) + " is outside [0.01, 2]");
+  }
+  if (options.forward_every < 1) {
+    throw InputError("", "--forward-every", "value " + std::to_string(options.forward_every) + " must be >= 1");
+  }
   CheckOutputFolder(out_dir, options.force);
 
   RobotParams robot = LoadRobot(options.robot);
@@ -461,6 +512,12 @@ SynthSummary Synthesize(const std::string& out_dir, const SynthOptions& options)
     std::mt19937_64 r = begin_set("colors");
     PlanColors(colors_renderer, robot, options, r, plan, render);
   }
+  if (options.sets.count("forward")) {
+    // Its own stream, drawn after the others': the four sets' frames do not change.
+    set_seeds["forward"] = std::mt19937_64(set_seeds["colors"] ^ 0xF0F0F0F0F0F0F0F0ull)();
+    begin_set("forward");
+    PlanForward(world, options, plan);
+  }
 
   const fs::path final_dir = fs::path(out_dir);
   const fs::path temp = final_dir.string() + ".partial-" + std::to_string(getpid());
@@ -488,6 +545,10 @@ SynthSummary Synthesize(const std::string& out_dir, const SynthOptions& options)
                          {"clean", options.clean},
                          {"jpeg_quality", options.clean ? 0 : options.jpeg_quality},
                          {"sets", std::vector<std::string>(options.sets.begin(), options.sets.end())}};
+    if (options.sets.count("forward")) {
+      dataset.generator["forward_m"] = options.forward_m;
+      dataset.generator["forward_every"] = options.forward_every;
+    }
     SaveRobotParams((temp / "robot_truth.params.json").string(), robot);
     SaveManifest(dataset);
     MoveIntoPlace(temp, final_dir);
@@ -520,6 +581,11 @@ std::string FormatSynthSummary(const SynthSummary& s) {
     if (set == "scan") {
       out << "  (" << s.scan_stations << " stations x " << s.scan_steps << " steps x 2 heads, " << s.missed_turns
           << " lost turns)";
+    }
+    if (set == "forward") {
+      out << "  (" << s.forward_pairs << " headings driven straight ahead, both heads";
+      if (s.forward_blocked > 0) out << ", " << s.forward_blocked << " blocked by an obstacle";
+      out << ")";
     }
     if (set == "colors") out << "  (world " << s.colors_world << ", " << s.colors_train << " train / " << s.colors_test << " test)";
     out << "\n";

@@ -15,6 +15,9 @@
 namespace rovio {
 
 inline const std::set<std::string> kSynthSets = {"calibration", "chessboard", "scan", "colors"};
+// Sets rendered only when asked for (not in the default `sets`): `forward`,
+// the image pairs of ranging by magnification (needs `scan`).
+inline const std::set<std::string> kSynthOptionalSets = {"forward"};
 
 struct SynthOptions {
   std::string world = "lab";      // built-in name or scene JSON path
@@ -26,6 +29,13 @@ struct SynthOptions {
   bool quiet = false;  // no progress on stderr
   int jpeg_quality = 70;
   int threads = 0;     // 0: all cores
+  // The `forward` set: at every forward_every-th step of each scan station
+  // (steps 0, forward_every, ...), the robot drives forward_m straight ahead
+  // from the step's pose and takes an image with both heads (then backs up to
+  // where it was; the scan goes on from its own pose). A heading whose drive
+  // would end within 0.15 m of an obstacle gets no pair.
+  double forward_m = 0.2;
+  int forward_every = 3;
 };
 
 struct SynthSummary {
@@ -39,6 +49,8 @@ struct SynthSummary {
   int scan_stations = 0;
   int scan_steps = 0;
   int missed_turns = 0;
+  int forward_pairs = 0;    // scan steps with a forward frame (per head)
+  int forward_blocked = 0;  // headings whose forward drive an obstacle blocked
   int colors_train = 0;
   int colors_test = 0;
   double seconds = 0.0;

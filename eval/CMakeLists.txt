@@ -7,6 +7,8 @@ add_library(rovio_eval
   map_result_comparison.cc
   color_metrics.cc
   map_metrics.cc
+  magnification_error.cc
+  planner_comparison.cc  # the map section's planning: A* and the cell planner against the truth
   # rovio evaluate: every section against the dataset's truth
   evaluation.cc
 )

@@ -1,4 +1,5 @@
 #include "eval/evaluation.h"
+#include "eval/magnification_error.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -236,6 +237,17 @@ RangingEvaluation EvaluateRanging(const Dataset& dataset, const RobotParams& par
   const RangingSection section = LoadRangingSection(params, params_file);
   RangeCalibrationFrames(dataset, params, section, out, inputs, options);
   RangeScanColumns(dataset, params, params_file, section, truth_params, out, inputs, options);
+  if (!ForwardPairs(dataset).empty()) {
+    // Ranging by magnification on the forward pairs, against the world (eval/magnification_error.h).
+    Say(options, "evaluate: ranging the forward pairs by magnification");
+    const MagnificationTruthResult m =
+        MagnificationAgainstTruth(dataset, params, params_file, truth_params, {}, kNaN, options.threads);
+    out.forward_pairs = m.pairs;
+    out.forward_points = m.points;
+    out.forward_without_truth = m.without_truth;
+    if (!m.not_measurable.empty()) inputs.rejected.push_back({"forward", "ranging", m.not_measurable});
+    out.samples.insert(out.samples.end(), m.samples.begin(), m.samples.end());
+  }
   if (out.samples.empty()) {
     out.state = NotMeasurable(out.calibration_frames > 0
                                   ? "no calibration frame's base row was found"
@@ -246,7 +258,7 @@ RangingEvaluation EvaluateRanging(const Dataset& dataset, const RobotParams& par
   out.state = Measurable();
   // Methods in a fixed order: the geometric ones, the curves, the bands.
   const std::vector<std::string> order = {"flat_floor_down", "flat_floor_up", "stereo_geometric", "ground_down",
-                                          "ground_up", "stereo", "bands"};
+                                          "ground_up", "stereo", "bands", "magnification"};
   std::vector<RangeSample> sorted;
   for (const std::string& m : order) {
     bool any = false;
@@ -256,7 +268,7 @@ RangingEvaluation EvaluateRanging(const Dataset& dataset, const RobotParams& par
     if (any) out.methods.push_back(m);
   }
   out.samples = std::move(sorted);
-  for (const std::string source : {"calibration", "scan"}) {
+  for (const std::string source : {"calibration", "scan", "forward"}) {
     std::vector<RangeSample> of_source;
     for (const RangeSample& s : out.samples) {
       if (s.source == source) of_source.push_back(s);
@@ -274,8 +286,9 @@ RangingEvaluation EvaluateRanging(const Dataset& dataset, const RobotParams& par
     source << "the parameter file's expected_error_m tables (cross-validated) for the others; ";
   }
   source << "where neither, the pixel-noise model (row noise " << section.row_noise_px << " px x |d range / d row|)";
+  if (out.forward_pairs > 0) source << "; magnification: its per-point model (0.5 px keypoints through the expansion)";
   out.predicted_source = source.str();
-  inputs.used_per_section["ranging"] = out.calibration_used + 2 * out.scan_frames;
+  inputs.used_per_section["ranging"] = out.calibration_used + 2 * out.scan_frames + 2 * out.forward_pairs;
   return out;
 }
 
@@ -293,6 +306,7 @@ MapperOptions MapperOptionsFor(const std::string& method, const MapperOptions& b
   o.rotation.method = method == "sift"    ? RotationMethod::kSift
                       : method == "akaze" ? RotationMethod::kAkaze
                       : method == "phase" ? RotationMethod::kPhase
+                      : method == "surf"  ? RotationMethod::kSurf
                                           : RotationMethod::kOrb;
   return o;
 }
@@ -413,6 +427,44 @@ void MarkCells(cv::Mat& picture, const GridGeometry& g, int k, const std::vector
   }
 }
 
+// Draws the planning pairs' paths on a DrawMap picture (layout as MarkCells):
+// A* orange (wide), the cell planner dark blue (thin, on top), each pair's
+// number at its start, a red cross where a path comes within the robot radius
+// of a true footprint.
+void DrawPlans(cv::Mat& picture, const GridGeometry& g, int k, const PlannerComparison& planning) {
+  if (picture.empty() || planning.pairs.empty()) return;
+  const auto to_pixel = [&](const Eigen::Vector2d& xy) {
+    return cv::Point(static_cast<int>(std::lround((xy.x() - g.origin_x_m) / g.cell_m * k)),
+                     static_cast<int>(std::lround((g.origin_y_m + g.rows * g.cell_m - xy.y()) / g.cell_m * k)));
+  };
+  const cv::Scalar astar(0, 140, 255), cells(150, 60, 0), collision(0, 0, 230);
+  for (const PlannedPair& p : planning.pairs) {
+    for (const PlannerRun& r : p.runs) {
+      if (!r.plan.ok()) continue;
+      std::vector<cv::Point> line;
+      for (const Eigen::Vector2d& w : r.plan.waypoints) line.push_back(to_pixel(w));
+      const bool is_astar = r.planner == "astar";
+      cv::polylines(picture, line, false, is_astar ? astar : cells, is_astar ? 4 : 1, cv::LINE_AA);
+    }
+  }
+  for (size_t i = 0; i < planning.pairs.size(); ++i) {
+    const PlannedPair& p = planning.pairs[i];
+    for (const Eigen::Vector2d& end : {p.pair.start.xy, p.pair.goal.xy}) {
+      cv::circle(picture, to_pixel(end), 3, cv::Scalar(0, 0, 0), cv::FILLED, cv::LINE_AA);
+    }
+    cv::putText(picture, std::to_string(i + 1), to_pixel(p.pair.start.xy) + cv::Point(4, -4), cv::FONT_HERSHEY_SIMPLEX,
+                0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    for (const PlannerRun& r : p.runs) {
+      if (!r.collides) continue;
+      const cv::Point c = to_pixel(r.closest_xy);
+      cv::line(picture, c + cv::Point(-5, -5), c + cv::Point(5, 5), collision, 2, cv::LINE_AA);
+      cv::line(picture, c + cv::Point(-5, 5), c + cv::Point(5, -5), collision, 2, cv::LINE_AA);
+    }
+  }
+  cv::putText(picture, "A* orange, cells blue, n: start of pair n, red x: too near the truth",
+              {10, 54}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+}
+
 MapEvaluation EvaluateMap(const Dataset& dataset, const MapResult& result, const MapperOptions& mapper) {
   MapEvaluation out;
   out.settings = MapperSettings(mapper);
@@ -451,6 +503,17 @@ MapEvaluation EvaluateMap(const Dataset& dataset, const MapResult& result, const
     cv::putText(out.picture, "magenta: false free (no viewpoint sees it)", {10, 36},
                 cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 0, 255), 1, cv::LINE_AA);
   }
+  // Planning on the map: both planners on pairs from the truth (eval/planner_comparison.h).
+  std::vector<PlanningEndpoint> true_stations;
+  for (const StationResult& station : result.stations) {
+    for (const StepResult& first : result.steps) {
+      if (first.station != station.station || first.step != 0 || !first.truth) continue;
+      true_stations.push_back({"station " + std::to_string(station.station), {first.truth->x_m, first.truth->y_m}});
+      break;
+    }
+  }
+  out.planning = ComparePlanners(result.grid, out.truth, true_stations, out.station_xy);
+  DrawPlans(out.picture, result.grid.geometry(), kPixelsPerCell, out.planning);
   return out;
 }
 
@@ -755,7 +818,7 @@ Json RangingJson(const RangingEvaluation& r) {
     papers.push_back({{"band", band.label}, {"paper", f.text}, {"low_m", NumberOrNull(f.low_in * kInchM)},
                       {"high_m", NumberOrNull(f.high_in * kInchM)}, {"relative_low", NumberOrNull(f.relative_low)}});
   }
-  return {{"methods", r.methods},
+  Json json = {{"methods", r.methods},
           {"sources", r.sources},
           {"bands", bands},
           {"papers", papers},
@@ -764,6 +827,12 @@ Json RangingJson(const RangingEvaluation& r) {
           {"calibration_frames_used", r.calibration_used},
           {"scan_frames", r.scan_frames},
           {"samples", static_cast<int>(r.samples.size())}};
+  if (r.forward_pairs > 0) {  // only with forward frames: other datasets' metrics stay as they were
+    json["forward_pairs"] = r.forward_pairs;
+    json["forward_points"] = r.forward_points;
+    json["forward_points_without_truth"] = r.forward_without_truth;
+  }
+  return json;
 }
 
 Json RotationJson(const RotationEvaluation& r) {
@@ -808,6 +877,7 @@ Json MapJson(const MapEvaluation& m) {
   j["paper_table_i_mean_error_m"] = 0.1846;
   j["seen_from"] = m.seen_from;
   j["mapper"] = m.settings;
+  j["planning"] = PlannerComparisonToJson(m.planning);  // its times are in run.json's timing
   return j;
 }
 
@@ -866,13 +936,20 @@ Json MetricsJson(const Evaluation& e, const Json& identity) {
 }
 
 Json TimingJson(const Evaluation& e) {
-  if (!e.timing.state.measurable) return {{"reason", "not measurable: " + e.timing.state.reason}};
+  if (!e.timing.state.measurable) {
+    Json j = {{"reason", "not measurable: " + e.timing.state.reason}};
+    if (e.map.state.measurable) j["planning"] = PlanningTimesJson(e.map.planning);  // the map section's planner calls
+    return j;
+  }
   Json stages = Json::array();
   for (const StageSummary& s : e.timing.stages) {
     stages.push_back({{"stage", s.stage}, {"n", s.n}, {"median_ms", NumberOrNull(s.median_ms)},
                       {"p90_ms", NumberOrNull(s.p90_ms)}});
   }
-  return {{"stages", stages}, {"build_type", e.timing.build_type}, {"compiler", e.timing.compiler}, {"cpu", e.timing.cpu}};
+  Json j = {{"stages", stages}, {"build_type", e.timing.build_type}, {"compiler", e.timing.compiler}, {"cpu", e.timing.cpu}};
+  // The map section's planner calls (kept out of metrics.json, as every time).
+  if (e.map.state.measurable) j["planning"] = PlanningTimesJson(e.map.planning);
+  return j;
 }
 
 }  // namespace rovio

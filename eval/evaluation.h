@@ -33,17 +33,18 @@
 #include "core/stage_timing.h"
 #include "eval/color_metrics.h"
 #include "eval/map_comparison.h"
+#include "eval/planner_comparison.h"
 #include "eval/range_error.h"
 #include "eval/rotation_error.h"
 
 namespace rovio {
 
 inline constexpr const char* kEvaluationSections[] = {"ranging", "rotation", "map", "colors", "timing"};
-inline constexpr const char* kRotationEstimators[] = {"sift", "orb", "akaze", "phase", "commanded"};
+inline constexpr const char* kRotationEstimators[] = {"sift", "orb", "akaze", "surf", "phase", "commanded"};
 
 struct EvaluationOptions {
   std::vector<std::string> sections = {"ranging", "rotation", "map", "colors", "timing"};
-  std::vector<std::string> rotation_methods = {"sift", "orb", "akaze", "phase", "commanded"};
+  std::vector<std::string> rotation_methods = {"sift", "orb", "akaze", "surf", "phase", "commanded"};
   MapperOptions mapper;  // the map section's run: rovio-mapper's defaults
   // "train" or "test": only the calibration and labelled frames of that split
   // (e.g. the held-out ones of the dataset a file was calibrated or trained
@@ -72,6 +73,11 @@ struct RangingEvaluation {
   int calibration_frames = 0;    // calibration frames with a measured distance
   int calibration_used = 0;      // ... whose base row was found
   int scan_frames = 0;           // scan frames with column truth, ranged
+  // Ranging by magnification (source "forward", method "magnification"):
+  // forward pairs ranged, their points above the floor, those whose true ray met nothing.
+  int forward_pairs = 0;
+  int forward_points = 0;
+  int forward_without_truth = 0;
 };
 
 struct RotationEvaluation {
@@ -104,6 +110,9 @@ struct MapEvaluation {
   cv::Mat picture;  // the mapper's map.png picture, truth drawn over it, false-free cells magenta
   std::string seen_from;  // the viewpoints' poses: "pose_truth" or "mapper estimate"
   std::string settings;  // the mapper settings used, for a person
+  // A* and the cell planner on the map, judged against the truth
+  // (eval/planner_comparison.h); paths drawn on `picture`.
+  PlannerComparison planning;
 };
 
 struct ColorEvaluation {

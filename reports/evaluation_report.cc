@@ -143,9 +143,19 @@ ReportSection RangingReportSection(const RangingEvaluation& r, const GnuplotOpti
                          Count(r.scan_frames) +
                          " scan frames with column truth (every column, as the mapper ranges it: its edge finder's "
                          "boundary, so a wrong edge counts). Distances are horizontal, from the down camera.");
+  if (r.forward_pairs > 0) {
+    s.paragraphs.push_back(
+        "Ranging by magnification (docs/magnification.md) on " + Count(r.forward_pairs) +
+        " forward pairs: " + Count(r.forward_points) +
+        " features ranged above the cameras (what rovio-mapper --magnification maps), each against the distance its "
+        "true ray meets in the world (scene_truth; " + Count(r.forward_without_truth) +
+        " met nothing); distances horizontal from the pair's second camera.");
+  }
   s.paragraphs.push_back("Predicted error: " + r.predicted_source + ".");
   for (const std::string& source : r.sources) {
-    const std::string what = source == "calibration" ? "calibration placements" : "scan columns";
+    const std::string what = source == "calibration" ? "calibration placements"
+                             : source == "forward"   ? "forward pairs (ranging by magnification)"
+                                                     : "scan columns";
     s.tables.push_back(BandOverviewTable("ranging_" + source + "_overview",
                                          "Median error on " + what + " per feet band", r.foot_bands.at(source),
                                          r.methods));
@@ -319,11 +329,56 @@ SummaryLine MapSummary(const MapEvaluation& m) {
     if (std::abs(pr.threshold_m - 0.10) < 1e-9) text << ", F1@0.10 m " << FixedOrDash(pr.f1, 3);
   }
   if (c.obstacles_near > 0) text << ", obstacles mapped " << c.obstacles_mapped << " of " << c.obstacles_near;
+  if (!m.planning.pairs.empty()) {  // informative: the planners are compared, not judged
+    text << "; paths found / touching the truth:";
+    for (const char* planner : kPlannerNames) {
+      int ok = 0, collides = 0;
+      for (const PlannedPair& p : m.planning.pairs) {
+        for (const PlannerRun& r : p.runs) {
+          if (r.planner != planner || !r.plan.ok()) continue;
+          ++ok;
+          collides += r.collides ? 1 : 0;
+        }
+      }
+      text << (std::string(planner) == "astar" ? " A* " : ", cells ") << ok << " / " << collides << " of "
+           << m.planning.pairs.size();
+    }
+  }
   line.text = text.str();
   return line;
 }
 
 std::string XyText(const Eigen::Vector2d& p) { return "(" + FixedDigits(p.x(), 3) + ", " + FixedDigits(p.y(), 3) + ")"; }
+
+// A* and the cell planner on the map, each path against the true floor plan
+// (eval/planner_comparison.h).
+ReportTable MapPlanningTable(const PlannerComparison& p) {
+  ReportTable t = MakeTable("map_planning", "Planning on the map: A* and the cell decomposition, paths against the truth");
+  t.columns = {"pair", "from", "to", "planner", "status", "length (m)", "shortest on truth (m)", "clearance on map (m)",
+               "distance to truth (m)", "collides", "time (ms)"};
+  for (size_t i = 0; i < p.pairs.size(); ++i) {
+    const PlannedPair& pair = p.pairs[i];
+    for (const PlannerRun& r : pair.runs) {
+      const bool ok = r.plan.ok();
+      t.rows.push_back({Count(static_cast<int>(i + 1)), pair.pair.start.label, pair.pair.goal.label,
+                        r.planner == "astar" ? "A*" : "cells", PlanStatusName(r.plan.status),
+                        ok ? Metres(r.plan.length_m) : "–",
+                        pair.truth_plan.ok() ? Metres(pair.truth_plan.length_m) : "–",
+                        ok ? Metres(r.map_clearance_m) : "–", ok ? Metres(r.truth_distance_m) : "–",
+                        ok ? (r.collides ? "yes" : "no") : "–", FixedOrDash(r.planning_ms, 2)});
+    }
+  }
+  t.note = "Robot radius " + FixedDigits(p.robot_radius_m, 2) +
+           " m for both planners, unknown cells blocking. Pairs from the truth: consecutive true stations, then free "
+           "points of the true floor plan (a 0.25 m lattice, at least the radius + 0.10 m from every true footprint, "
+           "seen from a station, free for the robot on the map and reachable there from the first station) spread "
+           "by farthest-point sampling, at least 1 m apart. Clearance on map: the path's smallest distance to an "
+           "occupied cell. Distance to truth: its smallest distance to a true footprint, sampled every cell (0 "
+           "inside); collides: smaller than the radius. Shortest on truth: A* on the true footprints rasterised "
+           "onto the map's cells. Time: the planner call alone (wall clock; not in metrics.json)." +
+           (p.reason.empty() ? "" : " " + p.reason + ".");
+  return t;
+}
 
 ReportSection MapReportSection(const MapEvaluation& m, const GnuplotOptions& gnuplot) {
   ReportSection s = MakeSection("map", "Map: the mapper's grid against the true floor plan");
@@ -378,6 +433,8 @@ ReportSection MapReportSection(const MapEvaluation& m, const GnuplotOptions& gnu
     s.tables.push_back(stations);
   }
 
+  s.tables.push_back(MapPlanningTable(m.planning));
+
   XyPlot plot;
   plot.title = "Occupied cells and the true floor plan";
   plot.xlabel = "x (m)";
@@ -430,9 +487,10 @@ ReportSection MapReportSection(const MapEvaluation& m, const GnuplotOptions& gnu
     ReportFigure picture;
     picture.id = "map_picture";
     picture.caption = "The mapper's map.png: free white, occupied black, unknown grey, rays blue, poses red, truth "
-                      "green; false-free cells magenta";
+                      "green; false-free cells magenta; the planning pairs' paths: A* orange, cells blue, a red x "
+                      "where a path comes within the robot radius of a true footprint";
     picture.good = "white free space bounded by black walls that lie on the green truth, no white beyond the walls, "
-                   "no magenta";
+                   "no magenta; paths through white space only, no red x";
     picture.png.assign(png.begin(), png.end());
     s.figures.push_back(picture);
   }

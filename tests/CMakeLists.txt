@@ -37,10 +37,15 @@ rovio_add_test(free_space_test free_space_test.cc rovio::core)
 rovio_add_test(thin_uprights_test thin_uprights_test.cc rovio::datasets)
 rovio_add_test(floor_marks_test floor_marks_test.cc rovio::datasets)
 rovio_add_test(ranging_test ranging_test.cc rovio::datasets)
+rovio_add_test(magnification_ranging_test magnification_ranging_test.cc rovio::datasets rovio::eval)
+add_dependencies(magnification_ranging_test rovio rovio-mapper)  # runs `rovio synth` and `rovio-mapper --magnification`
 rovio_add_test(rotation_estimation_test rotation_estimation_test.cc rovio::datasets)
 rovio_add_test(surf_test surf_test.cc rovio::datasets)
 rovio_add_test(occupancy_grid_test occupancy_grid_test.cc rovio::datasets)
 rovio_add_test(path_planner_test path_planner_test.cc rovio::datasets)
+rovio_add_test(cell_decomposition_planner_test cell_decomposition_planner_test.cc rovio::core)
+add_dependencies(cell_decomposition_planner_test rovio-mapper)  # runs `rovio-mapper plan --planner cells|astar`
+rovio_add_test(planner_evaluation_test planner_evaluation_test.cc rovio::eval)  # evaluate's planning part
 rovio_add_test(ros_map_test ros_map_test.cc rovio::datasets)
 rovio_add_test(scan_poses_test scan_poses_test.cc rovio::core)
 rovio_add_test(scan_mapper_test scan_mapper_test.cc rovio::datasets rovio::eval)

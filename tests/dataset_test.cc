@@ -258,7 +258,7 @@ TEST_F(DatasetTest, FrameIds) {
 
 TEST_F(DatasetTest, SetAndHead) {
   ExpectLoadError([](Json& j) { j["frames"][0]["set"] = "calib"; }, "frames[0].set",
-                  "unknown value \"calib\" (expected calibration|chessboard|colors|scan)");
+                  "unknown value \"calib\" (expected calibration|chessboard|colors|forward|scan)");
   ExpectLoadError([](Json& j) { j["frames"][0].erase("set"); }, "frames[0].set", "missing");
   ExpectLoadError([](Json& j) { j["frames"][1].erase("head"); }, "frames[1].head",
                   "missing required field");

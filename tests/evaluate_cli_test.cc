@@ -140,6 +140,27 @@ TEST_F(EvaluateTest, WritesEveryOutputWithNumbersThatAgreeWithIndependentComputa
   EXPECT_TRUE(Contains(ReadText(report / "report.md"), "false free")) << "report.md";
   EXPECT_TRUE(Contains(ReadText(report / "report.md"), "goal <= 1 %")) << "report.md";
 
+  // Planning on the map (eval/planner_comparison.h): both planners per pair, each
+  // path at least as long as the straight line, "collides" exactly when its
+  // distance to the truth is below the radius; the times in run.json only.
+  const Json& planning = map["planning"];
+  ASSERT_TRUE(planning["pairs"].is_array()) << planning.dump();
+  EXPECT_FALSE(planning["pairs"].empty());
+  EXPECT_LE(planning["pairs"].size(), 8u);
+  const double radius = planning["robot_radius_m"];
+  EXPECT_EQ(radius, 0.18);
+  for (const Json& pair : planning["pairs"]) {
+    EXPECT_GE(pair["straight_m"].get<double>(), 1.0);
+    for (const char* planner : {"astar", "cells"}) {
+      const Json& run = pair["planners"][planner];
+      if (run["status"] != "ok") continue;
+      EXPECT_GE(run["length_m"].get<double>(), pair["straight_m"].get<double>() - 1e-9) << pair.dump();
+      EXPECT_EQ(run["collides"].get<bool>(), run["truth_distance_m"].get<double>() < radius) << pair.dump();
+    }
+  }
+  EXPECT_EQ(run_json["timing"]["planning"].size(), 2 * planning["pairs"].size());
+  EXPECT_TRUE(Contains(ReadText(report / "report.md"), "Planning on the map")) << "report.md";
+
   // Turn errors of the default (ORB) run, worked out here from the steps.
   double sum_sq = 0.0, worst = 0.0;
   int n = 0;

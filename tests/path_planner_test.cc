@@ -9,32 +9,15 @@
 #include <cmath>
 
 #include "core/navigation.h"
+#include "tests/map_drawing_util.h"
 #include "tests/test_util.h"
 
 namespace rovio {
 namespace {
 
-constexpr double kCell = 0.125;
+constexpr double kCell = kMapCell;
 constexpr double kRadius = 0.2;
 const double kSqrt2 = std::sqrt(2.0);
-
-constexpr uint8_t kFree = static_cast<uint8_t>(CellState::kFree);
-constexpr uint8_t kOccupied = static_cast<uint8_t>(CellState::kOccupied);
-constexpr uint8_t kUnknown = static_cast<uint8_t>(CellState::kUnknown);
-
-// Hand-drawn maps on a lattice with a corner at the world origin.
-struct MapDrawing {
-  MapDrawing(int cols, int rows, uint8_t fill = kFree) : states(rows, cols, fill) {}
-  // Cells col0..col1 x row0..row1, inclusive.
-  MapDrawing& Fill(int col0, int row0, int col1, int row1, uint8_t state) {
-    states(cv::Rect(col0, row0, col1 - col0 + 1, row1 - row0 + 1)).setTo(state);
-    return *this;
-  }
-  OccupancyGrid Grid() const {
-    return OccupancyGrid::FromStates(GridGeometry{0.0, 0.0, kCell, states.cols, states.rows}, states);
-  }
-  cv::Mat1b states;
-};
 
 Eigen::Vector2d Centre(int col, int row) { return Eigen::Vector2d((col + 0.5) * kCell, (row + 0.5) * kCell); }
 
