@@ -163,7 +163,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--hit-count", hit_count, "The second paper's hit-count grid instead of log-odds");
   app.add_flag("--no-scan-matching", no_scan_matching, "Trust the commanded moves between stations");
-  bool no_head_check = false, no_weak_edges = false, no_seen_floor = false, no_uprights = false;
+  bool no_head_check = false, no_weak_edges = false, no_seen_floor = false, no_uprights = false,
+       no_floor_marks = false;
   app.add_flag("--no-weak-edges", no_weak_edges,
                "Edges: only the paper's thresholds (fractions of the strongest gradient), no weak floor contacts");
   app.add_flag("--no-head-check", no_head_check,
@@ -173,6 +174,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-uprights", no_uprights,
                "Edges: an edge with floor-coloured pixels above it never counts (default: it does at the foot of a "
                "thin upright, a leg the floor model takes for floor)");
+  app.add_flag("--no-floor-marks", no_floor_marks,
+               "Edges: keep a boundary both heads agree on even when it is a mark on the floor (a rug's border, grout; "
+               "default: dropped, core/floor_marks.h)");
   bool magnification = false;
   std::string magnification_features = "sift";
   app.add_flag("--magnification", magnification,
@@ -230,6 +234,7 @@ int main(int argc, char** argv) {
     options.weak_edges.enabled = !no_weak_edges;
     options.seen_floor.enabled = !no_seen_floor;
     options.weak_edges.uprights.enabled = !no_uprights;
+    options.floor_marks.enabled = !no_floor_marks;
     options.edges.channels = edge_channels == "grey" ? rovio::EdgeChannels::kGrey : rovio::EdgeChannels::kLargestChannel;
     options.floor = floor_variant == "paper" ? rovio::PaperFloorSegmentation() : rovio::RobustFloorSegmentation();
     options.ranging.bearing = rovio::ParseBearingMode(bearing, "", "--bearing");

@@ -20,7 +20,8 @@
 // Measured on the built-in worlds' scan poses (rovio-a, both heads, the
 // mapper's edges; accepted down-head boundaries within 2 px of the true
 // obstacle base, or more than 4 px below it): the rug's false boundaries
-// 73 % called floor marks, tiles 7 %, true bases 1 in 100,000 (docs/obstacle_finding.md).
+// 73 % called floor marks, tiles 7 %; of 330,000 true bases in 12 worlds, 5
+// (docs/obstacle_finding.md).
 
 #include <opencv2/core.hpp>
 

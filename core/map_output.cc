@@ -87,9 +87,16 @@ cv::Mat DrawMap(const MapResult& result, const Json& scene_truth, int pixels_per
   const int bar = static_cast<int>(std::lround(1.0 / g.cell_m * k));
   cv::line(image, {10, image.rows - 12}, {10 + bar, image.rows - 12}, cv::Scalar(0, 0, 0), 2);
   cv::putText(image, "1 m", {14 + bar, image.rows - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(image, "black occupied, white free, grey unknown, green truth, red poses", {10, 18},
-              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  PutLegendLine(image, "black occupied, white free, grey unknown, green truth, red poses", 18, cv::Scalar(0, 0, 0));
   return image;
+}
+
+void PutLegendLine(cv::Mat& image, const std::string& text, int baseline_y, const cv::Scalar& colour, double scale) {
+  int baseline = 0;
+  const int width = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &baseline).width;
+  const int room = image.cols - 20;  // 10 px either side
+  if (width > room && room > 0) scale *= static_cast<double>(room) / width;
+  cv::putText(image, text, {10, baseline_y}, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
 }
 
 Json ScanJson(const MapResult& result, const MapperOptions& options) {

@@ -16,6 +16,11 @@ namespace rovio {
 // blue, poses red arrows, stations circles, truth footprints green.
 cv::Mat DrawMap(const MapResult& result, const Json& scene_truth, int pixels_per_cell = 6);
 
+// A line of the map picture's legend with its baseline at `baseline_y`, in
+// smaller type when the picture is too narrow for it at `scale`.
+void PutLegendLine(cv::Mat& image, const std::string& text, int baseline_y, const cv::Scalar& colour,
+                   double scale = 0.45);
+
 Json ScanJson(const MapResult& result, const MapperOptions& options);
 
 // Creates `out_dir` when needed and writes map.yaml, map.pgm, map.png and

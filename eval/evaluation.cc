@@ -461,8 +461,8 @@ void DrawPlans(cv::Mat& picture, const GridGeometry& g, int k, const PlannerComp
       cv::line(picture, c + cv::Point(-5, 5), c + cv::Point(5, -5), collision, 2, cv::LINE_AA);
     }
   }
-  cv::putText(picture, "A* orange, cells blue, n: start of pair n, red x: too near the truth",
-              {10, 54}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  PutLegendLine(picture, "A* orange, cells blue, n: start of pair n, red x: too near the truth", 54,
+                cv::Scalar(0, 0, 0), 0.4);
 }
 
 MapEvaluation EvaluateMap(const Dataset& dataset, const MapResult& result, const MapperOptions& mapper) {
@@ -500,8 +500,7 @@ MapEvaluation EvaluateMap(const Dataset& dataset, const MapResult& result, const
   if (out.comparison.false_free) {
     MarkCells(out.picture, result.grid.geometry(), kPixelsPerCell, out.comparison.false_free->centres,
               cv::Scalar(255, 0, 255));
-    cv::putText(out.picture, "magenta: false free (no viewpoint sees it)", {10, 36},
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 0, 255), 1, cv::LINE_AA);
+    PutLegendLine(out.picture, "magenta: false free (no viewpoint sees it)", 36, cv::Scalar(255, 0, 255));
   }
   // Planning on the map: both planners on pairs from the truth (eval/planner_comparison.h).
   std::vector<PlanningEndpoint> true_stations;
