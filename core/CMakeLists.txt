@@ -14,6 +14,7 @@ add_library(rovio_core
   floor_segmentation.cc
   floor_marks.cc
   free_space.cc
+  grey_image.cc
   head_agreement.cc
   json_fields.cc
   lost_turn.cc

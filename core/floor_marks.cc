@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "core/error.h"
@@ -48,7 +49,13 @@ int FloorMarks::Count() const {
 }
 
 FloorMarkFinder::FloorMarkFinder(const RobotParams& params, const FloorMarkOptions& options)
-    : width_(params.width), height_(params.height), options_(options), down_(params, Head::kDown), up_(params, Head::kUp) {
+    : width_(params.width),
+      height_(params.height),
+      options_(options),
+      down_(params, Head::kDown),
+      up_(params, Head::kUp),
+      down_robot_to_camera_(down_.camera_to_robot().inverse()),
+      up_robot_to_camera_(up_.camera_to_robot().inverse()) {
   ValidateOptions(options);
 }
 
@@ -57,8 +64,7 @@ FloorMarkFinder::FloorMarkFinder(const RobotParams& params, const FloorMarkOptio
 // sign in `other`.
 bool FloorMarkFinder::FloorAbove(const View& own, const View& other, int u, double row_px, int min_gap_px) const {
   const int start = static_cast<int>(std::lround(row_px));
-  const Eigen::Isometry3d robot_to_other = other.rays->camera_to_robot().inverse();
-  const Eigen::Vector3d centre = own.rays->centre_robot();
+  const Eigen::Isometry3d& robot_to_other = *other.robot_to_camera;
   const double tolerance = options_.row_tolerance_px;
   const int reach = static_cast<int>(std::ceil(tolerance));
   for (int v = start - min_gap_px; v >= std::max(0, start - options_.max_gap_px); --v) {
@@ -66,9 +72,9 @@ bool FloorMarkFinder::FloorAbove(const View& own, const View& other, int u, doub
     const bool dark_above = own.edges->gradients->dy.at<short>(v, u) > 0;
     const Eigen::Vector3d ray = own.rays->RayRobot(u, v);
     if (!(ray.z() < -1e-3)) return false;  // at or above the horizon: no floor reading
-    const Eigen::Vector3d in_other = robot_to_other * (centre + (-centre.z() / ray.z()) * ray);
-    if (!(in_other.z() > 1e-6)) return false;
-    const Eigen::Vector2d at = other.rays->camera().Project(in_other);
+    const std::optional<Eigen::Vector2d> seen = FloorPointInOther(*own.rays, ray, *other.rays, robot_to_other);
+    if (!seen) return false;
+    const Eigen::Vector2d& at = *seen;
     const int column = static_cast<int>(std::lround(at.x())), row = static_cast<int>(std::lround(at.y()));
     for (int r = row - reach; r <= row + reach; ++r) {
       if (r < 0 || r >= height_ || std::abs(r - at.y()) > tolerance) continue;
@@ -108,7 +114,7 @@ FloorMarks FloorMarkFinder::Find(const HeadAgreement& check, const FloorMarkEdge
   ValidateEdges(up, width_, height_, "up_edges");
   CheckColumnCount(check.down.rows_px, width_, "down_rows_px");
   CheckColumnCount(check.up.rows_px, width_, "up_rows_px");
-  const View down_view{&down_, &down}, up_view{&up_, &up};
+  const View down_view{&down_, &down_robot_to_camera_, &down}, up_view{&up_, &up_robot_to_camera_, &up};
   // A column passes when both readings hold: its own head's and the other
   // head's at the column its boundary projects to.
   const auto passes = [&](const HeadCheck& own, const HeadCheck& other, const View& own_view, const View& other_view,

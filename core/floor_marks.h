@@ -77,6 +77,7 @@ class FloorMarkFinder {
  private:
   struct View {
     const HeadRays* rays;
+    const Eigen::Isometry3d* robot_to_camera;
     const FloorMarkEdges* edges;
   };
   bool FloorAbove(const View& own, const View& other, int u, double row_px, int min_gap_px) const;
@@ -87,6 +88,8 @@ class FloorMarkFinder {
   FloorMarkOptions options_;
   HeadRays down_;
   HeadRays up_;
+  Eigen::Isometry3d down_robot_to_camera_;  // camera_to_robot().inverse() of each
+  Eigen::Isometry3d up_robot_to_camera_;
 };
 
 // Removes the floor marks' boundaries from `check` (rows NaN, verdict kFloorMark).

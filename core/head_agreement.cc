@@ -30,16 +30,6 @@ void ValidateOptions(const HeadAgreementOptions& o) {
               "must be > 0");
 }
 
-// Where `other` sees the floor point that `own` sees along `ray` (robot
-// frame, pointing down); none when the point is behind `other`'s camera.
-std::optional<Eigen::Vector2d> FloorPointInOther(const HeadRays& own, const Eigen::Vector3d& ray, const HeadRays& other,
-                                                 const Eigen::Isometry3d& robot_to_other) {
-  const Eigen::Vector3d centre = own.centre_robot();
-  const Eigen::Vector3d in_camera = robot_to_other * (centre + (-centre.z() / ray.z()) * ray);
-  if (!(in_camera.z() > 1e-6)) return std::nullopt;
-  return other.camera().Project(in_camera);
-}
-
 bool InsideImage(const Eigen::Vector2d& px, int width, int height) {
   return px.x() >= -0.5 && px.x() <= width - 0.5 && px.y() >= -0.5 && px.y() <= height - 0.5;
 }
@@ -54,6 +44,14 @@ double ColumnGradientMax(const EdgeMap& edges, int u, double lo, double hi) {
 }
 
 }  // namespace
+
+std::optional<Eigen::Vector2d> FloorPointInOther(const HeadRays& own, const Eigen::Vector3d& ray, const HeadRays& other,
+                                                 const Eigen::Isometry3d& robot_to_other) {
+  const Eigen::Vector3d centre = own.centre_robot();
+  const Eigen::Vector3d in_camera = robot_to_other * (centre + (-centre.z() / ray.z()) * ray);
+  if (!(in_camera.z() > 1e-6)) return std::nullopt;
+  return other.camera().Project(in_camera);
+}
 
 const char* HeadVerdictName(HeadVerdict verdict) {
   switch (verdict) {

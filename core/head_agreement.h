@@ -28,6 +28,7 @@
 // docs/obstacle_finding.md ("Head agreement") has the measurements.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "core/bearing.h"
@@ -35,6 +36,12 @@
 #include "core/robot_params.h"
 
 namespace rovio {
+
+// Where `other` sees the floor point that `own` sees along `ray` (robot
+// frame, pointing down); none when the point is behind `other`'s camera.
+// robot_to_other: other.camera_to_robot().inverse().
+std::optional<Eigen::Vector2d> FloorPointInOther(const HeadRays& own, const Eigen::Vector3d& ray, const HeadRays& other,
+                                                 const Eigen::Isometry3d& robot_to_other);
 
 struct HeadAgreementOptions {
   double sigmas = 3.0;              // agreement within this many predicted standard deviations

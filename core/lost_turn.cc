@@ -30,7 +30,7 @@ void ValidateImage(const cv::Mat& image) {
   }
 }
 
-// The image's grey level at `width` columns, less its blur.
+// The image's grey level at `width` columns, less its blur, zero mean.
 cv::Mat FineTexture(const cv::Mat& image, const LostTurnOptions& o) {
   cv::Mat grey = image;
   if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
@@ -40,7 +40,9 @@ cv::Mat FineTexture(const cv::Mat& image, const LostTurnOptions& o) {
   cv::resize(grey, small, cv::Size(width, height), 0.0, 0.0, cv::INTER_AREA);
   small.convertTo(small, CV_32F);
   cv::GaussianBlur(small, blurred, cv::Size(0, 0), o.texture_sigma_px);
-  return small - blurred;
+  cv::Mat texture = small - blurred;
+  texture -= cv::mean(texture)[0];
+  return texture;
 }
 
 }  // namespace
@@ -48,9 +50,7 @@ cv::Mat FineTexture(const cv::Mat& image, const LostTurnOptions& o) {
 cv::Mat ViewTexture(const cv::Mat& image, const LostTurnOptions& options) {
   ValidateOptions(options);
   ValidateImage(image);
-  cv::Mat texture = FineTexture(image, options);
-  texture -= cv::mean(texture)[0];
-  return texture;
+  return FineTexture(image, options);
 }
 
 double TextureCorrelationOf(const cv::Mat& a, const cv::Mat& b) {
@@ -64,7 +64,7 @@ double TextureCorrelation(const cv::Mat& before, const cv::Mat& after, const Los
   ValidateImage(before);
   ValidateImage(after);
   if (before.size() != after.size()) throw InputError("", "image", "the two images differ in size");
-  return TextureCorrelationOf(ViewTexture(before, options), ViewTexture(after, options));
+  return TextureCorrelationOf(FineTexture(before, options), FineTexture(after, options));
 }
 
 bool ViewUnchanged(const cv::Mat& before, const cv::Mat& after, const LostTurnOptions& options) {

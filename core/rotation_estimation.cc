@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/grey_image.h"
 #include "core/segments.h"
 #include "core/surf.h"
 
@@ -82,25 +83,6 @@ void ValidateHints(const RotationHints& hints, int width) {
   }
 }
 
-// 8-bit grey copy (or view) of an input image; InputError names `which`.
-cv::Mat GreyImage(const cv::Mat& image, const std::string& which) {
-  if (image.depth() != CV_8U) {
-    throw InputError("", which, "unsupported image type (expected 8-bit grey, BGR or BGRA)");
-  }
-  cv::Mat grey;
-  switch (image.channels()) {
-    case 1:
-      return image;
-    case 3:
-      cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-      return grey;
-    case 4:
-      cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
-      return grey;
-    default:
-      throw InputError("", which, "unsupported image type (expected 8-bit grey, BGR or BGRA)");
-  }
-}
 
 double MedianAbsoluteDeviation(const std::vector<double>& values, double median) {
   std::vector<double> deviations;

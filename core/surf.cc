@@ -13,6 +13,7 @@
 #include <tuple>
 
 #include "core/error.h"
+#include "core/grey_image.h"
 
 namespace rovio {
 namespace {
@@ -374,25 +375,6 @@ void DescribeKeypoint(const SurfIntegralImage& integral, const cv::KeyPoint& key
   for (int k = 0; k < 64; ++k) out[k] = cells[k] * inverse;
 }
 
-cv::Mat GreyOf(const cv::Mat& image) {
-  if (image.depth() != CV_8U) {
-    throw InputError("", "image", "unsupported image type (expected 8-bit grey, BGR or BGRA)");
-  }
-  cv::Mat grey;
-  switch (image.channels()) {
-    case 1:
-      return image;
-    case 3:
-      cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-      return grey;
-    case 4:
-      cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
-      return grey;
-    default:
-      throw InputError("", "image", "unsupported image type (expected 8-bit grey, BGR or BGRA)");
-  }
-}
-
 }  // namespace
 
 int SurfFilterSize(int octave, int layer) { return 3 * ((2 << octave) * (layer + 1) + 1); }
@@ -501,7 +483,7 @@ void UprightSurf::detectAndCompute(cv::InputArray image, cv::InputArray mask, st
     if (descriptors.needed()) descriptors.release();
     return;
   }
-  const SurfIntegralImage integral(GreyOf(input));
+  const SurfIntegralImage integral(GreyImage(input, "image"));
   if (!use_provided_keypoints) {
     SurfOptions all = options_;
     all.max_features = 0;  // the strongest within the mask, not of the whole image
