@@ -27,28 +27,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The project's shared data sits beside the source tree (../shared/data).
-// The photographs: the project's ../shared/data (beside the source tree), the
-// team's shared folder, or Debian's opencv-doc package they were taken from.
-// Empty when none has them: the tests that need them are then skipped, saying so.
-fs::path PhotosDir() {
-  std::vector<fs::path> candidates;
-  if (const char* source_dir = std::getenv("ROVIO_SOURCE_DIR")) {
-    candidates.push_back(fs::path(source_dir) / ".." / "shared" / "data" / "opencv-chessboard");
-  }
-  candidates.push_back("/work/shared/data/opencv-chessboard");
-  candidates.push_back("/usr/share/doc/opencv-doc/examples/data");
-  for (const fs::path& dir : candidates) {
-    if (fs::exists(dir / "left01.jpg")) return dir;
-  }
-  return {};
-}
+// OpenCV's sample photographs, shipped in tests/data/opencv-chessboard (see its
+// SOURCE.txt), so these tests run, never skip, on every machine set up by the README.
+fs::path PhotosDir() { return SourceDir() / "tests" / "data" / "opencv-chessboard"; }
 
-#define SKIP_WITHOUT_PHOTOS()                                                                         \
-  if (PhotosDir().empty()) {                                                                        \
-    GTEST_SKIP() << "OpenCV's left*.jpg chessboard photographs not found (../shared/data/opencv-chessboard, " \
-                    "/work/shared/data/opencv-chessboard or opencv-doc)";                            \
-  }
+#define REQUIRE_PHOTOS()                                                                    \
+  ASSERT_TRUE(fs::exists(PhotosDir() / "left01.jpg"))                                       \
+      << "OpenCV's chessboard photographs are missing from " << PhotosDir()               \
+      << " (they are part of the repository)"
 
 // OpenCV's reference for these photographs: samples/data/left_intrinsics.yml in
 // the opencv/opencv repository (13 views, board 9x6, square 0.025, flags 2 =
@@ -88,7 +74,7 @@ class IntrinsicsCli : public CommandLineTest {
   void SetUp() override {
     CommandLineTest::SetUp();
     if (HasFatalFailure()) return;
-    SKIP_WITHOUT_PHOTOS();
+    REQUIRE_PHOTOS();
   }
 
   // CAMERA.yaml parsed by OpenCV's YAML reader (which wants its directive first).
@@ -272,7 +258,7 @@ TEST(LensCalibrationSynthetic, RecoversRovioBTrueIntrinsics) {
 TEST(LensCalibrationBadInput, NoImagesAndBadBoard) {
   InputError e = ThrowsInputError([] { CalibrateLens({}, Board{}, {}); });
   EXPECT_EQ(e.field(), "IMAGES");
-  SKIP_WITHOUT_PHOTOS();
+  REQUIRE_PHOTOS();
   Board board;
   board.cols = 1;
   e = ThrowsInputError([&] { CalibrateLens(LeftPhotos(), board, {}); });
@@ -280,7 +266,7 @@ TEST(LensCalibrationBadInput, NoImagesAndBadBoard) {
 }
 
 TEST(LensCalibrationBadInput, ImagesOfDifferentSizes) {
-  SKIP_WITHOUT_PHOTOS();
+  REQUIRE_PHOTOS();
   const fs::path small = fs::temp_directory_path() / ("rovio_lens_small_" + std::to_string(getpid()) + ".png");
   cv::imwrite(small.string(), cv::Mat(240, 320, CV_8UC1, cv::Scalar(128)));
   LensOptions options;
