@@ -11,6 +11,7 @@ endif()
 
 option(ROVIO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ROVIO_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(ROVIO_BUILD_FUZZ "Build the libFuzzer targets (clang only: the fuzz preset, docs/fuzzing.md)" OFF)
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -53,4 +54,9 @@ endif()
 if(ROVIO_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+# The fuzz targets' bodies (a library the regression test links too) and, with
+# ROVIO_BUILD_FUZZ, one libFuzzer executable per target.
+if(ROVIO_BUILD_FUZZ OR ROVIO_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)
 endif()

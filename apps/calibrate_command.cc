@@ -8,7 +8,9 @@
 #include <optional>
 
 #include "calib/calibration.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/output_lock.h"
 #include "core/text_format.h"
 #include "eval/range_error.h"
 #include "reports/gnuplot.h"
@@ -113,6 +115,10 @@ void RegisterCalibrateCommand(CLI::App& app) {
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
   cmd->callback([args, hfov]() {
     CheckOutputs(*args);
+    // One run per output, for the whole run (core/output_lock.h, docs/outputs.md).
+    const OutputLock params_lock(args->out);
+    std::optional<OutputLock> report_lock;
+    if (!args->report.empty()) report_lock.emplace(args->report);
     CalibrationOptions options;
     options.fix_heights = args->fix_heights;
     if (args->no_priors) options.height_prior_sigma_m = 0.0;
@@ -122,7 +128,12 @@ void RegisterCalibrateCommand(CLI::App& app) {
     if (!args->quiet) options.progress = [](const std::string& line) { std::cerr << line << "\n"; };
     const CalibrationResult result = Calibrate(args->dataset, options);
     try {
-      WriteCalibration(result, args->out, args->report);
+      if (args->report.empty()) {
+        WriteCalibration(result, args->out, "");
+      } else {
+        // The report folder as one output: staged, then swapped into place.
+        WriteFolderAtomic(args->report, [&](const std::string& dir) { WriteCalibration(result, args->out, dir); });
+      }
     } catch (const GnuplotError& e) {
       throw InputError("", "gnuplot", e.what());  // nothing was written
     }

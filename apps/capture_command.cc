@@ -11,6 +11,7 @@
 #include "apps/rovio_connection.h"
 #include "calib/calibration.h"
 #include "core/error.h"
+#include "core/output_lock.h"
 #include "core/text_format.h"
 #include "datasets/calibration_placement.h"
 #include "datasets/scene.h"
@@ -82,6 +83,7 @@ CaptureProgress ProgressOf(const CaptureArgs& args) {
 // The client set up for capture, and the dataset opened (in that order: a robot
 // that does not answer leaves no folder behind).
 struct Session {
+  std::unique_ptr<OutputLock> lock;  // the dataset's, for the whole run (docs/outputs.md); released last
   std::unique_ptr<RovioClient> client;
   std::unique_ptr<CaptureDataset> out;
   RovioClientOptions options;
@@ -92,6 +94,7 @@ Session Open(const CaptureArgs& args) {
   s.options = RovioClientOptionsFrom(args.connection);
   s.client = std::make_unique<RovioClient>(s.options);
   SetWorkbenchCamera(*s.client);
+  s.lock = std::make_unique<OutputLock>(args.out);
   s.out = std::make_unique<CaptureDataset>(args.out, args.append, s.client->address());
   return s;
 }

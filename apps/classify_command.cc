@@ -13,6 +13,8 @@
 #include "core/atomic_file.h"
 #include "core/color_table.h"
 #include "core/error.h"
+#include "core/input_limits.h"
+#include "core/output_lock.h"
 #include "core/robot_params.h"
 #include "core/target_finding.h"
 
@@ -89,12 +91,14 @@ void Run(const ClassifyArgs& args) {
       throw InputError(path, "", "has the same file stem as " + stems[stem] + " (their outputs would collide)");
     }
     if (!fs::is_regular_file(path)) throw InputError(path, "", "cannot read image: no such file");
+    CheckImageSizeLimit(path);
     cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
     if (image.empty()) throw InputError(path, "", "cannot read image (not an image file, or damaged)");
     images.push_back(std::move(image));
   }
   if (fs::exists(args.out) && !fs::is_directory(args.out))
     throw InputError(args.out, "--out", "exists and is not a folder");
+  const OutputLock out_lock(args.out);  // one run per output folder (docs/outputs.md)
 
   const TargetFinder finder(params, colors);
   std::vector<TargetFindingResult> results;
@@ -113,7 +117,9 @@ void Run(const ClassifyArgs& args) {
     }
   }
 
-  fs::create_directories(args.out);
+  // The folder as one output: staged, then swapped into place (docs/outputs.md).
+  StagedDir stage(args.out);
+  const fs::path out(stage.dir());
   Json files = Json::array();
   size_t located = 0, found = 0, rejected = 0;
   for (size_t i = 0; i < images.size(); ++i) {
@@ -121,10 +127,10 @@ void Run(const ClassifyArgs& args) {
     const TargetFindingResult& r = results[i];
     for (int label = 1; label <= colors.table.class_count(); ++label) {
       const std::string name = stem + "." + colors.table.classes()[label - 1];
-      WritePng(fs::path(args.out) / (name + ".png"), LabelMask(r.accepted, label));
-      WritePng(fs::path(args.out) / (name + ".colour.png"), LabelMask(r.labels, label));
+      WritePng(out / (name + ".png"), LabelMask(r.accepted, label));
+      WritePng(out / (name + ".colour.png"), LabelMask(r.labels, label));
     }
-    WritePng(fs::path(args.out) / (stem + ".overlay.png"), Overlay(images[i], r, colors.table));
+    WritePng(out / (stem + ".overlay.png"), Overlay(images[i], r, colors.table));
     Json targets = Json::array();
     for (const Target& t : r.targets) {
       targets.push_back(TargetToJson(t));
@@ -151,7 +157,8 @@ void Run(const ClassifyArgs& args) {
                         {"head", HeadName(head)},
                         {"frame", "robot: x forward, y left, z up, metres, origin on the floor at the rotation centre"},
                         {"images", files}};
-  WriteJsonAtomic((fs::path(args.out) / "targets.json").string(), summary);
+  WriteJsonAtomic((out / "targets.json").string(), summary);
+  stage.Publish();
   std::cout << "rovio classify: " << images.size() << " images, " << found << " targets (" << located
             << " located), " << rejected << " blobs rejected by their shape, in " << args.out << "\n";
 }

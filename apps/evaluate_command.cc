@@ -8,6 +8,7 @@
 #include "apps/provenance.h"
 #include "core/allocator_tuning.h"
 #include "core/atomic_file.h"
+#include "core/output_lock.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/robot_params.h"
@@ -111,6 +112,7 @@ void RegisterEvaluateCommand(CLI::App& app) {
     options.split = args->split == "all" ? "" : args->split;
     ValidateEvaluationOptions(options, "--sections", "--rotation-methods");
     CheckReportDir(args->report);
+    const OutputLock report_lock(args->report);  // one run per report folder (docs/outputs.md)
     GnuplotOptions gnuplot;
     if (!GnuplotAvailable(gnuplot)) {
       throw InputError("", "gnuplot", "not found: the report's plots need it (install gnuplot-nox)");
@@ -135,11 +137,12 @@ void RegisterEvaluateCommand(CLI::App& app) {
     }
     const Json metrics = MetricsJson(evaluation, Identity(dataset, params, args->params));
     const Json run = RunJson(dataset, args->params, evaluation, started, "gnuplot");
-    // Everything is computed: now write, each file atomically.
-    std::filesystem::create_directories(args->report);
-    WriteReport(doc, args->report);
-    WriteJsonAtomic(args->report + "/metrics.json", metrics);
-    WriteJsonAtomic(args->report + "/run.json", run);
+    // Everything is computed: now write the folder as one output (staged, then swapped into place).
+    WriteFolderAtomic(args->report, [&](const std::string& dir) {
+      WriteReport(doc, dir);
+      WriteJsonAtomic(dir + "/metrics.json", metrics);
+      WriteJsonAtomic(dir + "/run.json", run);
+    });
     std::cout << Summary(doc, args->report) << std::flush;
   });
 }

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "apps/rovio_connection.h"
+#include "core/output_lock.h"
 #include "core/robot_params.h"
 #include "robot/explore.h"
 
@@ -22,6 +23,7 @@ void RunExplore(ExploreArgs& args) {
   const RobotParams params = LoadRobotParams(args.params);  // bad input before the robot moves
   RovioClient client(RovioClientOptionsFrom(args.connection));
   SetWorkbenchCamera(client);
+  const OutputLock lock(args.out);  // one run per output folder (docs/outputs.md)
   if (!args.quiet) {
     args.options.progress = [](const std::string& line) { std::cerr << line << "\n"; };
     args.options.mapper.progress = [](const std::string& line) { std::cerr << "explore: mapper: " << line << "\n"; };

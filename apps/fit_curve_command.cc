@@ -10,6 +10,7 @@
 #include "core/atomic_file.h"
 #include "core/delimited_rows.h"
 #include "core/error.h"
+#include "core/input_limits.h"
 #include "core/json_fields.h"
 
 namespace rovio {
@@ -95,7 +96,8 @@ std::string FitTable(const CurveFit& fit, const std::string& loss_name, size_t p
 void ReadXyCsv(const std::string& path, std::vector<double>* x, std::vector<double>* y) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open the file");
-  const std::vector<DelimitedRow> rows = SplitDelimitedRows(ReadFileBytes(path));
+  CheckFileSizeLimit(path, kMaxTableBytes, "a table");
+  const std::vector<DelimitedRow> rows = NamingFile(path, [&] { return SplitDelimitedRows(ReadFileBytes(path)); });
   size_t first = 0;
   if (!rows.empty() && !IsNumberField(rows.front().fields.front())) {
     // A header names the columns, so a file of other columns is refused rather than misread.

@@ -8,6 +8,7 @@
 
 #include "calib/lens_calibration.h"
 #include "core/error.h"
+#include "core/output_lock.h"
 
 namespace rovio {
 namespace {
@@ -91,6 +92,7 @@ void RegisterIntrinsicsCommand(CLI::App& app) {
       throw InputError("", "--camera-name", "letters, digits and _ only, got \"" + args->camera_name + "\"");
     }
     CheckOutputPath(args->out);
+    const OutputLock out_lock(args->out);  // one run per output (docs/outputs.md)
     const LensCalibration calibration = CalibrateLens(args->images, board, args->options);
     WriteLensCalibration(calibration, args->out, args->camera_name);
     std::cout << Summary(calibration, args->out) << std::flush;

@@ -11,6 +11,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json_fields.h"
+#include "core/output_lock.h"
 #include "core/text_format.h"
 #include "reports/gnuplot.h"
 #include "reports/plots.h"
@@ -34,11 +35,7 @@ struct MetricsFile {
 MetricsFile ReadMetrics(const std::string& dir) {
   MetricsFile m{dir, (std::filesystem::path(dir) / "metrics.json").string(), nullptr};
   if (!std::filesystem::exists(m.file)) throw InputError(m.file, "", "missing: not an evaluation report folder");
-  try {
-    m.json = Json::parse(ReadFileBytes(m.file));
-  } catch (const Json::parse_error& e) {
-    throw InputError(m.file, "", std::string("not valid JSON: ") + e.what());
-  }
+  m.json = ReadJsonFile(m.file);  // InputError on bad JSON or beyond the limits (docs/limits.md)
   if (!m.json.is_object() || m.json.value("format", "") != "rovio-metrics") {
     throw InputError(m.file, "format", "expected \"rovio-metrics\"");
   }
@@ -225,6 +222,7 @@ void RegisterReportCommand(CLI::App& app) {
       throw InputError(args->out, "--out", "exists and is not a folder");
     }
     if (!GnuplotAvailable()) throw InputError("", "gnuplot", "not found: the comparison's plot needs it (install gnuplot-nox)");
+    const OutputLock out_lock(args->out);  // one run per output folder (docs/outputs.md)
     std::vector<std::map<std::string, double>> flat;
     for (const MetricsFile& f : files) {
       std::map<std::string, double> m;
@@ -259,9 +257,10 @@ void RegisterReportCommand(CLI::App& app) {
       }
       json["metrics"][k] = {{"values", values}, {"delta_vs_first", deltas}};
     }
-    std::filesystem::create_directories(args->out);
-    WriteReport(doc, args->out);
-    WriteJsonAtomic(args->out + "/compare.json", json);
+    WriteFolderAtomic(args->out, [&](const std::string& dir) {  // the folder as one output
+      WriteReport(doc, dir);
+      WriteJsonAtomic(dir + "/compare.json", json);
+    });
     std::cout << "compared " << files.size() << " reports (" << keys.size() << " metrics): " << args->out
               << "/report.html\n";
   });

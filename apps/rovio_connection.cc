@@ -17,6 +17,11 @@ void AddRovioConnectionOptions(CLI::App& cmd, RovioConnectionArgs& args) {
   cmd.add_option("--turn-wait", args.turn_wait_s, "Seconds a 20-degree turn is waited for (the Rovio's take ~0.35 s)")
       ->check(CLI::Range(0.05, 10.0))
       ->capture_default_str();
+  cmd.add_option("--timeout", args.timeout_s,
+                 "Seconds a request may wait to connect and for each read (a whole try: twice this); "
+                 "a request is tried 3 times")
+      ->check(CLI::Range(0.1, 120.0))
+      ->capture_default_str();
 }
 
 RovioClientOptions RovioClientOptionsFrom(const RovioConnectionArgs& args) {
@@ -29,6 +34,7 @@ RovioClientOptions RovioClientOptionsFrom(const RovioConnectionArgs& args) {
   options.password = args.password;
   options.head_wait_s = args.head_wait_s;
   options.turn_wait_s = args.turn_wait_s;
+  options.timeout_s = args.timeout_s;
   return options;
 }
 

@@ -19,6 +19,7 @@ struct RovioConnectionArgs {
   // No completion signal: how long a head move and a 20-degree turn are waited for.
   double head_wait_s = 1.0;
   double turn_wait_s = 0.6;
+  double timeout_s = 2.0;  // per try (connecting, each read); a whole try is cut at twice this
 };
 
 void AddRovioConnectionOptions(CLI::App& cmd, RovioConnectionArgs& args);

@@ -12,11 +12,13 @@
 #include <optional>
 
 #include "core/allocator_tuning.h"
+#include "core/atomic_file.h"
 #include "core/cell_decomposition_planner.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/magnification_ranging.h"
 #include "core/map_output.h"
+#include "core/output_lock.h"
 #include "core/path_planner.h"
 #include "core/robot_params.h"
 #include "core/ros_map.h"
@@ -241,6 +243,8 @@ int main(int argc, char** argv) {
     if (hit_count) options.grid.mode = rovio::GridMode::kHitCount;
     if (!quiet) options.progress = [](const std::string& line) { std::cerr << "rovio-mapper: " << line << "\n"; };
 
+    // One run per output folder, for the whole run (core/output_lock.h, docs/outputs.md).
+    const rovio::OutputLock out_lock(out_dir);
     const rovio::RobotParams params = rovio::LoadRobotParams(params_path);
     const rovio::Dataset dataset = rovio::LoadDataset(scan_dir);
     // The true floor plan, read (and checked) before the long work.
@@ -295,7 +299,10 @@ int main(int argc, char** argv) {
       extras["metrics"]["free_cells_seen_from"] = every_step ? "pose_truth" : "mapper estimate";
       extras["metrics"]["max_range_m"] = options.max_range_m;
     }
-    rovio::WriteMapOutputs(out_dir, result, options, dataset.scene_truth, extras);
+    // The folder as one output: map.yaml, map.pgm, map.png and scan.json staged together, then swapped into place.
+    rovio::WriteFolderAtomic(out_dir, [&](const std::string& dir) {
+      rovio::WriteMapOutputs(dir, result, options, dataset.scene_truth, extras);
+    });
     std::cout << "rovio-mapper: " << result.steps.size() << " steps from " << result.stations.size()
               << " stations mapped into " << out_dir << "/map.yaml (" << result.grid.OccupiedCentres().size()
               << " occupied cells)\n";

@@ -6,6 +6,8 @@
 #include <memory>
 #include <sstream>
 
+#include "core/atomic_file.h"
+#include "core/output_lock.h"
 #include "datasets/builtin_data.h"
 #include "datasets/scene.h"
 #include "datasets/synth.h"
@@ -94,6 +96,8 @@ void RegisterSynthCommand(CLI::App& app) {
     }
     if (args->out_dir.empty()) throw CLI::RequiredError("OUT_DIR");
     args->options.sets = SplitSets(args->sets);
+    const OutputLock lock(args->out_dir);  // one run per output folder (docs/outputs.md)
+    RemoveStaleStagingFolders(args->out_dir);  // OUT.partial-PID / OUT.old-PID of killed runs
     const SynthSummary summary = Synthesize(args->out_dir, args->options);
     std::cout << FormatSynthSummary(summary) << std::flush;
   });

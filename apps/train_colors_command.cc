@@ -16,6 +16,7 @@
 #include "classify/target_shape_metrics.h"
 #include "classify/target_truth.h"
 #include "core/atomic_file.h"
+#include "core/output_lock.h"
 #include "core/color_table.h"
 #include "core/dataset.h"
 #include "core/error.h"
@@ -135,6 +136,10 @@ void Run(const TrainColorsArgs& args) {
   if (!args.report.empty() && fs::exists(args.report) && !fs::is_directory(args.report)) {
     throw InputError(args.report, "--report", "exists and is not a folder");
   }
+  // One run per output, for the whole run (core/output_lock.h, docs/outputs.md).
+  const OutputLock out_lock(args.out);
+  std::optional<OutputLock> report_lock;
+  if (!args.report.empty()) report_lock.emplace(args.report);
   // The report's figures need gnuplot: say so now, not after the training.
   if (!args.report.empty() && !GnuplotAvailable()) {
     throw InputError("", "gnuplot", "not found: the report's figures need it (install gnuplot-nox)");
@@ -221,10 +226,11 @@ void Run(const TrainColorsArgs& args) {
     }
   }
   if (!args.report.empty()) {
-    fs::create_directories(args.report);
-    WriteFileAtomic((fs::path(args.report) / "colors.png").string(), png);
-    WriteJsonAtomic((fs::path(args.report) / "colors.json").string(), result.report);
-    WriteReport(document, args.report);
+    WriteFolderAtomic(args.report, [&](const std::string& dir) {  // the folder as one output
+      WriteFileAtomic((fs::path(dir) / "colors.png").string(), png);
+      WriteJsonAtomic((fs::path(dir) / "colors.json").string(), result.report);
+      WriteReport(document, dir);
+    });
   }
   SaveRobotParams(args.out, out);
   std::cout << Summary(result, args, positions, shapes) << std::flush;

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "core/input_limits.h"
 #include "core/text_format.h"
 
 namespace rovio {
@@ -45,6 +46,7 @@ bool IsClosedTurn(const StationSteps& steps) {
 
 cv::Mat ReadFrame(const Dataset& dataset, const Frame& frame) {
   const std::string path = dataset.PathOf(frame.image);
+  CheckImageSizeLimit(path);
   const cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
   if (image.empty()) throw InputError(path, "", "cannot read the image (frame " + frame.id + ")");
   return image;

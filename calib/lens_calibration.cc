@@ -13,6 +13,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/input_limits.h"
 
 namespace rovio {
 namespace {
@@ -104,6 +105,7 @@ LensCalibration CalibrateLens(const std::vector<std::string>& image_paths, const
     // Checked first: OpenCV warns on stderr about a file it cannot open.
     std::error_code error;
     if (!std::filesystem::is_regular_file(path, error)) throw InputError(path, "", "no such image file");
+    CheckImageSizeLimit(path);
     const cv::Mat grey = cv::imread(path, cv::IMREAD_GRAYSCALE);
     if (grey.empty()) throw InputError(path, "", "cannot read the image (not an image)");
     if (size.area() == 0) {

@@ -3,6 +3,7 @@
 #include "core/atomic_file.h"
 #include "core/delimited_rows.h"
 #include "core/error.h"
+#include "core/input_limits.h"
 
 namespace rovio {
 namespace {
@@ -54,7 +55,7 @@ CalibrationPoint ParsePoint(const DelimitedRow& row, bool has_row_up, bool fixed
 }  // namespace
 
 std::vector<CalibrationPoint> ParsePointsCsv(const std::string& text, const std::string& file) {
-  const std::vector<DelimitedRow> rows = SplitDelimitedRows(text);
+  const std::vector<DelimitedRow> rows = NamingFile(file, [&] { return SplitDelimitedRows(text); });
   if (rows.empty()) throw InputError(file, "", std::string("no points (the file is empty; expected ") + kHeader + ")");
   bool has_header = false;
   const bool has_row_up = ReadHeader(rows.front(), file, &has_header);
@@ -67,6 +68,7 @@ std::vector<CalibrationPoint> ParsePointsCsv(const std::string& text, const std:
 }
 
 std::vector<CalibrationPoint> ReadPointsCsv(const std::string& path) {
+  CheckFileSizeLimit(path, kMaxTableBytes, "a table");  // before reading it (core/input_limits.h)
   return ParsePointsCsv(ReadFileBytes(path), path);
 }
 

@@ -20,6 +20,7 @@ add_library(rovio_core
   lost_turn.cc
   magnification_ranging.cc
   map_output.cc
+  output_lock.cc
   navigation.cc
   occupancy_grid.cc
   path_planner.cc

@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "core/atomic_file.h"
+#include "core/input_limits.h"
 
 namespace rovio {
 namespace {
@@ -80,6 +81,7 @@ std::map<std::string, std::string> MasksFromJson(const JsonFields& f, const std:
   for (auto it = f.json().begin(); it != f.json().end(); ++it) {
     if (it.key().empty()) f.Fail(it.key(), "mask class name must not be empty");
     masks[it.key()] = RelativeFile(f, it.key(), dir);
+    CheckImageSizeLimit((fs::path(dir) / masks[it.key()]).string());  // from the header, before any decode
   }
   return masks;
 }
@@ -92,6 +94,7 @@ Frame FrameFromJson(const JsonFields& f, const std::string& dir) {
   frame.id = f.String("id");
   if (frame.id.empty()) f.Fail("id", "must not be empty");
   frame.image = RelativeFile(f, "image", dir);
+  CheckImageSizeLimit((fs::path(dir) / frame.image).string());  // from the header, before any decode
   frame.set = f.Choice("set", kSets);
   const bool calibration = frame.set == "calibration";
   const bool scan = frame.set == "scan";
@@ -323,6 +326,10 @@ Dataset DatasetFromJson(const Json& json, const std::string& dir, const std::str
   if (dataset.name.empty()) top.Fail("name", "must not be empty");
   dataset.truth_params = OptionalRelativeFile(top, "truth_params", dir);
   if (auto board = top.OptionalObject("board")) dataset.board = BoardFromJson(*board);
+  if (top.Has("frames") && top.Raw("frames").is_array() && top.Raw("frames").size() > kMaxDatasetFrames) {
+    top.Fail("frames", std::to_string(top.Raw("frames").size()) + " frames, above the limit of " +
+                           std::to_string(kMaxDatasetFrames) + " (core/input_limits.h)");
+  }
   for (const JsonFields& frame : top.ObjectArray("frames")) {
     dataset.frames.push_back(FrameFromJson(frame, dir));
   }

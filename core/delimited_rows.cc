@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/input_limits.h"
 
 namespace rovio {
 namespace {
@@ -39,6 +40,11 @@ std::vector<std::string> SplitAtSpaces(const std::string& line) {
 }  // namespace
 
 std::vector<DelimitedRow> SplitDelimitedRows(const std::string& text) {
+  // The limits of core/input_limits.h; the callers that know the file name check its size first.
+  if (text.size() > kMaxTableBytes) {
+    throw InputError("", "", "table is " + std::to_string(text.size()) + " bytes, above the limit of " +
+                                 std::to_string(kMaxTableBytes) + " bytes (core/input_limits.h)");
+  }
   std::vector<DelimitedRow> rows;
   std::istringstream in(text.rfind("\xEF\xBB\xBF", 0) == 0 ? text.substr(3) : text);
   std::string raw;
@@ -47,6 +53,20 @@ std::vector<DelimitedRow> SplitDelimitedRows(const std::string& text) {
     ++line;
     const std::string content = Trim(raw);
     if (content.empty() || content[0] == '#') continue;
+    // Fields counted before they are made: a line of a million commas must not become a million strings.
+    const char separator = content.find(',') != std::string::npos    ? ','
+                           : content.find('\t') != std::string::npos ? '\t'
+                                                                      : ' ';
+    size_t fields = separator == ' ' ? 0 : 1;
+    for (size_t i = 0; i < content.size(); ++i) {
+      fields += separator == ' ' ? (content[i] != ' ' && content[i] != '\t' && (i == 0 || content[i - 1] == ' ' ||
+                                                                               content[i - 1] == '\t'))
+                                 : content[i] == separator;
+    }
+    if (fields > kMaxTableFields) {
+      throw InputError("", LineField(line), std::to_string(fields) + " fields, above the limit of " +
+                                                std::to_string(kMaxTableFields) + " (core/input_limits.h)");
+    }
     DelimitedRow row{line, {}};
     if (content.find(',') != std::string::npos) {
       row.fields = SplitAt(content, ',');
@@ -54,6 +74,12 @@ std::vector<DelimitedRow> SplitDelimitedRows(const std::string& text) {
       row.fields = SplitAt(content, '\t');
     } else {
       row.fields = SplitAtSpaces(content);
+      // Only other whitespace (\v, \f) is a blank line too; every row has a field (tests/fuzz/regressions/xy_csv).
+      if (row.fields.empty()) continue;
+    }
+    if (rows.size() == kMaxTableRows) {
+      throw InputError("", LineField(line), "more than " + std::to_string(kMaxTableRows) +
+                                                " rows, the limit (core/input_limits.h)");
     }
     rows.push_back(std::move(row));
   }

@@ -1,8 +1,11 @@
 #include "core/json_fields.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "core/input_limits.h"
 
 namespace rovio {
 
@@ -22,13 +25,59 @@ std::string TypeName(const Json& value) { return value.type_name(); }
 Json ReadJsonFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseJsonText(text.str(), path);
+  // The size first (core/input_limits.h): a huge file is refused before it is read.
+  std::error_code error;
+  const uintmax_t size = std::filesystem::file_size(path, error);
+  if (!error) CheckFileBytes(path, size, kMaxJsonBytes, "a JSON file");
+  std::string text;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    text.append(buffer, static_cast<size_t>(in.gcount()));
+    CheckFileBytes(path, text.size(), kMaxJsonBytes, "a JSON file");  // a file growing, or not a regular one
+  }
+  return ParseJsonText(text, path);
 }
 
 Json ParseJsonText(const std::string& text, const std::string& origin) {
+  ApplyImageLimitToOpenCv();  // every command reads JSON before any image: OpenCV gets the pixel limit early
+  CheckFileBytes(origin, text.size(), kMaxJsonBytes, "JSON");
+  // Depth and value count first, by a SAX pass that builds nothing (core/input_limits.h): the parser
+  // itself is iterative, but copies and dumps of a deep value recurse. (nlohmann's parser callback
+  // would do it in the same pass, but it scans the parent array after every object: quadratic.)
+  struct Limits {
+    const std::string& origin;
+    int depth = 0;
+    size_t values = 0;
+    bool Value() {
+      if (++values > kMaxJsonValues) {
+        throw InputError(origin, "", "JSON holds more than " + std::to_string(kMaxJsonValues) +
+                                         " values, the limit (core/input_limits.h)");
+      }
+      return true;
+    }
+    bool Open() {
+      if (++depth > kMaxJsonDepth) {
+        throw InputError(origin, "", "JSON nested more than " + std::to_string(kMaxJsonDepth) +
+                                         " levels deep, the limit (core/input_limits.h)");
+      }
+      return Value();
+    }
+    bool null() { return Value(); }
+    bool boolean(bool) { return Value(); }
+    bool number_integer(Json::number_integer_t) { return Value(); }
+    bool number_unsigned(Json::number_unsigned_t) { return Value(); }
+    bool number_float(Json::number_float_t, const std::string&) { return Value(); }
+    bool string(std::string&) { return Value(); }
+    bool binary(Json::binary_t&) { return Value(); }
+    bool start_object(size_t) { return Open(); }
+    bool key(std::string&) { return true; }
+    bool end_object() { return --depth, true; }
+    bool start_array(size_t) { return Open(); }
+    bool end_array() { return --depth, true; }
+    bool parse_error(size_t, const std::string&, const nlohmann::detail::exception&) { return false; }
+  } limits{origin};
   try {
+    Json::sax_parse(text, &limits);  // a syntax error stops it; the parse below reports it
     return Json::parse(text);
   } catch (const Json::exception& e) {
     // Besides parse_error, nlohmann throws out_of_range.406 for a number that

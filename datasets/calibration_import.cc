@@ -9,6 +9,7 @@
 #include "core/dataset.h"
 #include "core/delimited_rows.h"
 #include "core/error.h"
+#include "core/input_limits.h"
 #include "datasets/dataset_output.h"
 #include "datasets/photo_io.h"
 
@@ -117,7 +118,8 @@ CalibrationLabel NamePattern::Match(const std::string& path) const {
 }
 
 std::vector<CalibrationLabel> ReadCalibrationTable(const std::string& path) {
-  const std::vector<DelimitedRow> rows = SplitDelimitedRows(ReadFileBytes(path));
+  CheckFileSizeLimit(path, kMaxTableBytes, "a table");  // before reading it (core/input_limits.h)
+  const std::vector<DelimitedRow> rows = NamingFile(path, [&] { return SplitDelimitedRows(ReadFileBytes(path)); });
   std::vector<std::string> columns = {"image", "head", "distance_m", "obstacle"};
   size_t first = 0;
   if (!rows.empty() && rows.front().fields.front() == "image") {

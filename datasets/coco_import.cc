@@ -5,6 +5,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "core/input_limits.h"
 #include "datasets/coco_rle.h"
 
 namespace rovio {
@@ -27,6 +28,10 @@ std::vector<cv::Point2d> CocoPolygon(const Json& flat, const JsonFields& f, cons
     if (!flat[i].is_number() || !flat[i + 1].is_number()) f.Fail(field, "polygon coordinates must be numbers");
     points.emplace_back(flat[i].get<double>(), flat[i + 1].get<double>());
     if (!std::isfinite(points.back().x) || !std::isfinite(points.back().y)) f.Fail(field, "must be finite");
+    // Pixel coordinates: far outside any image is a broken file (and would overflow the rasteriser's ints).
+    if (std::abs(points.back().x) > kMaxLabelCoordinate || std::abs(points.back().y) > kMaxLabelCoordinate) {
+      f.Fail(field, "coordinate outside [-1e6, 1e6] pixels");
+    }
   }
   return points;
 }
@@ -34,6 +39,11 @@ std::vector<cv::Point2d> CocoPolygon(const Json& flat, const JsonFields& f, cons
 cv::Mat CocoRle(const JsonFields& rle, const std::string& file) {
   const std::vector<double> size = rle.Numbers("size", 2, 1, 100000);
   const int height = static_cast<int>(size[0]), width = static_cast<int>(size[1]);
+  // The mask is allocated before the runs are read: a 100000 x 100000 "size" would take 10 GB.
+  if (int64_t{height} * width > kMaxImagePixels) {
+    rle.Fail("size", std::to_string(height) + " x " + std::to_string(width) + " is above the limit of " +
+                         std::to_string(kMaxImagePixels) + " pixels (core/input_limits.h)");
+  }
   const Json& counts = rle.Raw("counts");
   std::vector<int64_t> runs;
   if (counts.is_string()) {

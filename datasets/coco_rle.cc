@@ -14,7 +14,8 @@ std::vector<int64_t> DecodeRleString(const std::string& text, const std::string&
     while (more) {
       if (p >= text.size()) throw InputError(file, field, "compressed RLE string ends inside a count");
       const int c = static_cast<unsigned char>(text[p]) - 48;
-      if (c < 0 || c > 63 || k > 12) {
+      // At most 11 characters (55 bits, far above any mask's pixel count): a 13th shifted past 64 bits.
+      if (c < 0 || c > 63 || k > 10) {
         throw InputError(file, field, "not a compressed COCO RLE string (character " + std::to_string(p) + ")");
       }
       x |= static_cast<int64_t>(c & 0x1f) << (5 * k);
@@ -24,6 +25,11 @@ std::vector<int64_t> DecodeRleString(const std::string& text, const std::string&
       if (!more && (c & 0x10)) x |= -(static_cast<int64_t>(1) << (5 * k));  // sign extension
     }
     if (counts.size() > 2) x += counts[counts.size() - 2];
+    // Every count within +-2^50 (no mask has that many pixels), so the sum above cannot overflow.
+    if (x > (int64_t{1} << 50) || x < -(int64_t{1} << 50)) {
+      throw InputError(file, field, "run length " + std::to_string(x) + " is out of range (character " +
+                                        std::to_string(p - 1) + ")");
+    }
     counts.push_back(x);
   }
   return counts;

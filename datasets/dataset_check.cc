@@ -12,6 +12,7 @@
 #include "calib/floor_model_fit.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/input_limits.h"
 #include "core/json_fields.h"
 #include "datasets/photo_io.h"
 
@@ -120,6 +121,12 @@ void CheckMask(Checker& c, FrameFacts& facts, const std::string& name, const Jso
   const std::optional<std::string> path = c.File(facts, value, "masks." + name);
   if (!path) return;
   const std::string field = facts.path + ".masks." + name;
+  try {
+    CheckImageSizeLimit(*path);
+  } catch (const InputError& e) {
+    facts.had_problem = true;
+    return c.Problem(*path, field, e.problem());
+  }
   const cv::Mat raw = cv::imread(*path, cv::IMREAD_UNCHANGED);
   if (raw.empty()) {
     facts.had_problem = true;

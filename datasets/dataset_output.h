@@ -2,9 +2,16 @@
 
 // A dataset folder written as a whole or not at all: everything goes into
 // OUT.partial-PID, which replaces OUT only when finished (and is removed when
-// the work fails).
+// the work fails); the swap is atomic (core/atomic_file.h StagedDir). The run
+// holds the output's lock `.OUT.lock` from construction to destruction
+// (core/output_lock.h): a second run on the same OUT fails with "in use".
+// docs/outputs.md.
 
+#include <memory>
 #include <string>
+
+#include "core/atomic_file.h"
+#include "core/output_lock.h"
 
 namespace rovio {
 
@@ -16,13 +23,12 @@ class StagedFolder {
   StagedFolder(const StagedFolder&) = delete;
   StagedFolder& operator=(const StagedFolder&) = delete;
 
-  const std::string& dir() const { return temp_; }  // where to write
-  void Publish();                                   // OUT.partial-PID becomes OUT
+  const std::string& dir() const { return stage_->dir(); }  // where to write
+  void Publish();                                           // OUT.partial-PID becomes OUT
 
  private:
-  std::string out_;
-  std::string temp_;
-  bool published_ = false;
+  std::unique_ptr<OutputLock> lock_;  // taken first, released last
+  std::unique_ptr<StagedDir> stage_;
 };
 
 // The file name `name` made safe to use inside a dataset: every character

@@ -10,6 +10,10 @@
 
 namespace rovio {
 
+// The largest label coordinate (pixels, either sign) the importers accept: far
+// beyond any image, well within int when rasterised.
+inline constexpr double kMaxLabelCoordinate = 1e6;
+
 struct LabelledPolygon {
   std::string label;
   std::vector<cv::Point2d> points;  // pixel coordinates: pixel (i, j) covers [i, i+1) x [j, j+1)

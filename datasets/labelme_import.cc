@@ -23,6 +23,10 @@ std::vector<cv::Point2d> ShapePoints(const JsonFields& shape) {
     if (!std::isfinite(points.back().x) || !std::isfinite(points.back().y)) {
       shape.Fail("points[" + std::to_string(i) + "]", "must be finite");
     }
+    // Pixel coordinates: far outside any image is a broken file (and would overflow the rasteriser's ints).
+    if (std::abs(points.back().x) > kMaxLabelCoordinate || std::abs(points.back().y) > kMaxLabelCoordinate) {
+      shape.Fail("points[" + std::to_string(i) + "]", "coordinate outside [-1e6, 1e6] pixels");
+    }
   }
   return points;
 }

@@ -6,6 +6,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/input_limits.h"
 
 namespace rovio {
 namespace {
@@ -81,6 +82,7 @@ int JpegExifOrientation(const std::string& bytes) {
 Photo ReadPhoto(const std::string& path) {
   std::error_code error;
   if (!fs::is_regular_file(path, error)) throw InputError(path, "", "cannot read image: no such file");
+  CheckImageSizeLimit(path);  // the header's size against core/input_limits.h, before decoding
   // ANYDEPTH|ANYCOLOR (not UNCHANGED) keeps the EXIF orientation, as IMREAD_COLOR does.
   const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
   if (raw.empty()) throw InputError(path, "", "cannot read image (not an image file, or damaged)");
@@ -111,6 +113,7 @@ bool CopyableAsIs(const std::string& path, const Photo& photo) {
 MaskImage ReadMaskImage(const std::string& path) {
   std::error_code error;
   if (!fs::is_regular_file(path, error)) throw InputError(path, "", "cannot read mask: no such file");
+  CheckImageSizeLimit(path);  // the header's size against core/input_limits.h, before decoding
   const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
   if (raw.empty()) throw InputError(path, "", "cannot read mask (not an image file, or damaged)");
   if (raw.depth() != CV_8U) throw InputError(path, "", "mask must be an 8-bit image (0/255), found 16-bit or float");

@@ -422,20 +422,6 @@ void RunJobs(std::vector<Job>& jobs, const fs::path& dir, const SynthOptions& op
   if (error) std::rethrow_exception(error);
 }
 
-// Replaces `out_dir` by the finished `temp` folder.
-void MoveIntoPlace(const fs::path& temp, const fs::path& out_dir) {
-  std::error_code error;
-  fs::path old;
-  if (fs::exists(out_dir)) {
-    old = out_dir.string() + ".old-" + std::to_string(getpid());
-    fs::rename(out_dir, old, error);
-    if (error) throw InputError(out_dir.string(), "", "cannot replace: " + error.message());
-  }
-  fs::rename(temp, out_dir, error);
-  if (error) throw InputError(out_dir.string(), "", "cannot move the dataset into place: " + error.message());
-  if (!old.empty()) fs::remove_all(old, error);
-}
-
 }  // namespace
 
 RobotParams LoadRobot(const std::string& name_or_path) {
@@ -521,6 +507,7 @@ SynthSummary Synthesize(const std::string& out_dir, const SynthOptions& options)
 
   const fs::path final_dir = fs::path(out_dir);
   const fs::path temp = final_dir.string() + ".partial-" + std::to_string(getpid());
+  RemoveStaleStagingFolders(final_dir.string());  // what a killed run left (docs/outputs.md)
   std::error_code ignored;
   fs::remove_all(temp, ignored);
   try {
@@ -551,7 +538,7 @@ SynthSummary Synthesize(const std::string& out_dir, const SynthOptions& options)
     }
     SaveRobotParams((temp / "robot_truth.params.json").string(), robot);
     SaveManifest(dataset);
-    MoveIntoPlace(temp, final_dir);
+    ReplaceFolder(temp.string(), final_dir.string());  // atomic swap: OUT never disappears
   } catch (...) {
     fs::remove_all(temp, ignored);
     throw;

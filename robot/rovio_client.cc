@@ -7,10 +7,12 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 #include <thread>
 
 #include "core/error.h"
+#include "core/input_limits.h"
 
 namespace rovio {
 namespace {
@@ -106,9 +108,32 @@ RovioClient::RovioClient(RovioClientOptions options)
   http_->set_write_timeout(timeout);
   http_->set_keep_alive(false);  // the robot's server is HTTP/1.0-style
   if (!options_.user.empty()) http_->set_basic_auth(options_.user, options_.password);
+  watchdog_ = std::thread([this] { Watch(); });
 }
 
-RovioClient::~RovioClient() = default;
+RovioClient::~RovioClient() {
+  {
+    std::lock_guard<std::mutex> lock(watch_mutex_);
+    watch_stop_ = true;
+  }
+  watch_cv_.notify_all();
+  watchdog_.join();
+}
+
+void RovioClient::Watch() {
+  std::unique_lock<std::mutex> lock(watch_mutex_);
+  while (!watch_stop_) {
+    if (!watch_deadline_) {
+      watch_cv_.wait(lock);
+    } else if (Clock::now() >= *watch_deadline_) {
+      watch_deadline_.reset();
+      watch_fired_ = true;
+      http_->stop();  // shuts the socket of the request in flight: its read fails at once
+    } else {
+      watch_cv_.wait_until(lock, *watch_deadline_);
+    }
+  }
+}
 
 std::string RovioClient::address() const {
   return options_.address.host + ":" + std::to_string(options_.address.port);
@@ -122,11 +147,52 @@ RovioClient::Reply RovioClient::Request(const std::string& target, const std::st
   for (int attempt = 1; attempt <= tries; ++attempt) {
     if (attempt > 1) Wait(options_.retry_pause_s);
     const Clock::time_point start = Clock::now();
+    // The body through a receiver, so that its size is bounded (core/input_limits.h).
+    std::string body;
+    bool too_large = false, cut = false;
+    const auto limit = [&](size_t bytes) {
+      too_large = too_large || bytes > kMaxRovioReplyBytes;
+      return !too_large;
+    };
     const httplib::Result result = [&] {
       std::lock_guard<std::mutex> lock(mutex_);
-      return http_->Get(target.c_str());
+      {
+        std::lock_guard<std::mutex> watch(watch_mutex_);
+        watch_fired_ = false;
+        // httplib holds the timeout for connecting and for each read; the whole try gets twice
+        // that, so that a reply that drips or never ends is cut (a slow render is not).
+        watch_deadline_ = start + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(2.0 * std::max(options_.timeout_s, 0.001)));
+      }
+      watch_cv_.notify_all();
+      httplib::Result r = http_->Get(
+          target.c_str(),
+          [&](const httplib::Response& head) {
+            const std::string length = head.get_header_value("Content-Length");
+            return length.empty() || limit(std::strtoull(length.c_str(), nullptr, 10));
+          },
+          [&](const char* data, size_t size) {
+            if (!limit(body.size() + size)) return false;
+            body.append(data, size);
+            return true;
+          });
+      std::lock_guard<std::mutex> watch(watch_mutex_);
+      watch_deadline_.reset();
+      cut = watch_fired_;
+      return r;
     }();
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    if (!result && too_large) {
+      kind = RovioError::Kind::kBadReply;
+      problem = "bad reply: larger than " + std::to_string(kMaxRovioReplyBytes) +
+                " bytes, the limit (core/input_limits.h)";
+      continue;
+    }
+    if (!result && cut) {
+      kind = RovioError::Kind::kTimeout;
+      problem = "timed out: no complete reply within " + FormatSeconds(2.0 * options_.timeout_s);
+      continue;
+    }
     if (!result) {
       const httplib::Error error = result.error();
       const bool timed_out = error == httplib::Error::ConnectionTimeout ||
@@ -135,7 +201,7 @@ RovioClient::Reply RovioClient::Request(const std::string& target, const std::st
       problem = timed_out ? "timed out after " + FormatSeconds(options_.timeout_s) : httplib::to_string(error);
       continue;
     }
-    Reply reply{result->status, result->get_header_value("Content-Type"), result->body};
+    Reply reply{result->status, result->get_header_value("Content-Type"), std::move(body)};
     if (reply.status == 401) {
       throw RovioError(RovioError::Kind::kUnauthorized, address(), request,
                        options_.user.empty() ? "HTTP 401: user checking is on; give a user and password"

@@ -10,12 +10,15 @@
 #include <opencv2/core.hpp>
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "robot/rovio_report.h"
 
@@ -62,7 +65,7 @@ struct RovioClientOptions {
   RovioAddress address{"127.0.0.1", 80};
   std::string user;      // empty: no Authorization header (user checking off)
   std::string password;
-  double timeout_s = 2.0;      // connection and read timeout per try
+  double timeout_s = 2.0;      // per try: connecting, and each read; a whole try is cut at twice this
   int tries = 3;               // a failed request is sent at most this many times
   double retry_pause_s = 0.1;  // between tries
   // There is no completion signal: how long to wait for a motion to finish.
@@ -158,6 +161,17 @@ class RovioClient {
   std::atomic<int> resolution_{-1};  // last set or reported; -1 unknown
   std::atomic<unsigned> snapshot_counter_{0};
   std::atomic<int> snapshots_taken_{0};
+
+  // The watchdog: stops the try in flight at twice its timeout
+  // (httplib's timeouts hold per read only, so a reply dripping a byte a
+  // second would never end). Guarded by watch_mutex_.
+  void Watch();
+  std::mutex watch_mutex_;
+  std::condition_variable watch_cv_;
+  std::optional<std::chrono::steady_clock::time_point> watch_deadline_;
+  bool watch_fired_ = false;
+  bool watch_stop_ = false;
+  std::thread watchdog_;  // last: started once the members above exist
 };
 
 }  // namespace rovio

@@ -1,16 +1,27 @@
 #include "robot/sim_rovio.h"
 
+#include <arpa/inet.h>
 #include <httplib.h>
+#include <netinet/in.h>
 #include <opencv2/imgcodecs.hpp>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <functional>
 #include <iostream>
 #include <optional>
+#include <regex>
 
 #include "core/error.h"
+#include "core/input_limits.h"
 #include "core/json_fields.h"
 #include "datasets/synth.h"
 #include "robot/rovio_report.h"
@@ -29,6 +40,13 @@ struct SimRovio::Snapshot {
   FrameLight light;
   uint64_t noise_seed = 0;
   bool board = false;
+};
+
+struct SimRovio::Route {
+  std::string method;
+  std::string pattern;
+  std::regex regex;
+  std::function<void(const httplib::Request&, httplib::Response&)> handler;
 };
 
 namespace {
@@ -77,6 +95,123 @@ void BadRequest(httplib::Response& res, const std::string& problem) {
 
 double Gaussian(std::mt19937_64& rng, double sigma) { return std::normal_distribution<double>(0.0, sigma)(rng); }
 
+// One connection's socket as httplib reads it, bounded (core/input_limits.h):
+// a request (request line, headers and body) may take at most
+// kMaxSimRequestSeconds and kMaxSimRequestBytes, and the read timeout holds
+// between two bytes; a stopping server ends every wait within 50 ms. httplib's
+// own stream has only the per-read timeout, so a client sending one byte a
+// second would hold a worker for ever.
+class BoundedStream : public httplib::Stream {
+ public:
+  using Clock = std::chrono::steady_clock;
+  BoundedStream(int sock, const std::atomic<int>& listener, double read_timeout_s, double write_timeout_s)
+      : sock_(sock), listener_(listener), read_timeout_s_(read_timeout_s), write_timeout_s_(write_timeout_s) {}
+
+  // Waits (up to `seconds`) for the first byte of the next request and starts its budget.
+  bool NextRequest(double seconds) {
+    if (pos_ == end_ && !WaitFor(POLLIN, Clock::now() + Seconds(seconds))) return false;
+    request_start_ = Clock::now();
+    request_bytes_ = 0;
+    return true;
+  }
+
+  bool is_readable() const override { return pos_ < end_ || WaitFor(POLLIN, Clock::now() + Seconds(read_timeout_s_)); }
+  bool is_writable() const override { return WaitFor(POLLOUT, Clock::now() + Seconds(write_timeout_s_)); }
+
+  ssize_t read(char* ptr, size_t size) override {
+    if (pos_ == end_) {
+      if (request_bytes_ >= kMaxSimRequestBytes) return -1;  // cut: the request is too long
+      const Clock::time_point deadline =
+          std::min(Clock::now() + Seconds(read_timeout_s_), request_start_ + Seconds(kMaxSimRequestSeconds));
+      if (!WaitFor(POLLIN, deadline)) return -1;  // cut: too slow
+      const ssize_t n = ::recv(sock_, buffer_, std::min(sizeof buffer_, kMaxSimRequestBytes - request_bytes_), 0);
+      if (n <= 0) return n;
+      request_bytes_ += static_cast<size_t>(n);
+      pos_ = 0;
+      end_ = static_cast<size_t>(n);
+    }
+    const size_t n = std::min(size, end_ - pos_);
+    std::memcpy(ptr, buffer_ + pos_, n);
+    pos_ += n;
+    return static_cast<ssize_t>(n);
+  }
+
+  ssize_t write(const char* ptr, size_t size) override {
+    if (!is_writable()) return -1;
+    return ::send(sock_, ptr, size, MSG_NOSIGNAL);
+  }
+
+  void get_remote_ip_and_port(std::string& ip, int& port) const override { Address(true, ip, port); }
+  void get_local_ip_and_port(std::string& ip, int& port) const override { Address(false, ip, port); }
+  socket_t socket() const override { return sock_; }
+
+ private:
+  static Clock::duration Seconds(double s) {
+    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+  }
+
+  // Polls in 50 ms slices until `events`, the deadline, an error or the server's stop.
+  bool WaitFor(short events, Clock::time_point deadline) const {
+    while (listener_.load() != INVALID_SOCKET) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+      if (left <= 0) return false;
+      pollfd fd{sock_, events, 0};
+      const int ready = ::poll(&fd, 1, static_cast<int>(std::min<long long>(left, 50)));
+      if (ready > 0) return (fd.revents & (events | POLLHUP | POLLERR)) != 0;
+      if (ready < 0 && errno != EINTR) return false;
+    }
+    return false;
+  }
+
+  void Address(bool remote, std::string& ip, int& port) const {
+    sockaddr_storage addr{};
+    socklen_t length = sizeof(addr);
+    const int ok = remote ? ::getpeername(sock_, reinterpret_cast<sockaddr*>(&addr), &length)
+                          : ::getsockname(sock_, reinterpret_cast<sockaddr*>(&addr), &length);
+    if (ok != 0 || addr.ss_family != AF_INET) return;
+    const auto* in = reinterpret_cast<const sockaddr_in*>(&addr);
+    char text[INET_ADDRSTRLEN] = {};
+    ::inet_ntop(AF_INET, &in->sin_addr, text, sizeof(text));
+    ip = text;
+    port = ntohs(in->sin_port);
+  }
+
+  int sock_;
+  const std::atomic<int>& listener_;
+  double read_timeout_s_, write_timeout_s_;
+  char buffer_[4096];
+  size_t pos_ = 0, end_ = 0;
+  Clock::time_point request_start_ = Clock::now();
+  size_t request_bytes_ = 0;
+};
+
+// httplib's server with its connections read through BoundedStream (the rest,
+// parsing, routing and replies, is httplib's own).
+class BoundedServer : public httplib::Server {
+ public:
+  // httplib listens with a backlog of 5: a burst of connections then waits for SYN
+  // retransmits (1 s, 3 s). Linux takes a new backlog from a second listen().
+  void WidenBacklog() { ::listen(svr_sock_, 256); }
+
+ private:
+  bool process_and_close_socket(socket_t sock) override {
+    bool ok = false;
+    {
+      BoundedStream stream(sock, svr_sock_, read_timeout_sec_ + read_timeout_usec_ * 1e-6,
+                           write_timeout_sec_ + write_timeout_usec_ * 1e-6);
+      for (size_t left = keep_alive_max_count_; left > 0 && svr_sock_ != INVALID_SOCKET; --left) {
+        if (!stream.NextRequest(static_cast<double>(keep_alive_timeout_sec_))) break;
+        bool closed = false;
+        ok = process_request(stream, left == 1, closed, nullptr);
+        if (!ok || closed) break;
+      }
+    }
+    ::shutdown(sock, SHUT_RDWR);
+    ::close(sock);
+    return ok;
+  }
+};
+
 }  // namespace
 
 HeadPose SimHeadPose(const RobotParams& robot, double head_position) {
@@ -108,7 +243,7 @@ SimRovio::SimRovio(SimRovioOptions options)
     : options_(std::move(options)),
       robot_(LoadRobot(options_.robot)),
       world_(LoadWorld(options_.world)),
-      server_(std::make_unique<httplib::Server>()),
+      server_(std::make_unique<BoundedServer>()),  // requests bounded in bytes and time (core/input_limits.h)
       motion_(&world_, options_.motion, options_.seed * 0x9E3779B97F4A7C15ull + 1),
       rng_(options_.seed * 0x9E3779B97F4A7C15ull + 2),
       light_rng_(options_.seed * 0x9E3779B97F4A7C15ull + 3),
@@ -136,19 +271,15 @@ SimRovio::SimRovio(SimRovioOptions options)
   motion_.Place(0.0, Pose2D{}, kHeadPositionDown);
 
   httplib::Server& s = *server_;
-  // Up to 20 connections at a time, as the robot's server allows.
-  s.new_task_queue = [] { return new httplib::ThreadPool(20); };
+  // The robot serves 20 connections at a time; the simulator more (core/input_limits.h), each request
+  // bounded in bytes and time by BoundedServer, so that clients stuck sending cannot starve the others.
+  s.new_task_queue = [] { return new httplib::ThreadPool(kSimServerThreads); };
   s.set_read_timeout(2, 0);
   s.set_write_timeout(2, 0);
   s.set_keep_alive_timeout(1);
   s.set_payload_max_length(64 * 1024);
   s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    if (options_.latency_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(options_.latency_ms));
-    if (Authorized(req)) return httplib::Server::HandlerResponse::Unhandled;
-    res.status = 401;
-    res.set_header("WWW-Authenticate", "Basic realm=\"Rovio\"");
-    res.set_content("401 Unauthorized\n", "text/plain");
-    return httplib::Server::HandlerResponse::Handled;
+    return Refused(req, res) ? httplib::Server::HandlerResponse::Handled : httplib::Server::HandlerResponse::Unhandled;
   });
   s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr error) {
     std::string what = "unknown";
@@ -168,23 +299,59 @@ SimRovio::SimRovio(SimRovioOptions options)
     });
   }
   const auto nav = [this](const httplib::Request& req, httplib::Response& res) { HandleNav(req, res); };
-  s.Get("/rev.cgi", nav);
-  s.Post("/rev.cgi", nav);
-  s.Get(R"(/Jpeg/CamImg[^/]*\.jpg)", [this](const httplib::Request&, httplib::Response& res) { HandleSnapshot(res); });
-  s.Get("/ChangeResolution.cgi", [this](const httplib::Request& req, httplib::Response& res) {
-    HandleSetting(req, res, "ResType", 0, 3, &SimRovio::resolution_);
-  });
-  s.Get("/ChangeCompressRatio.cgi", [this](const httplib::Request& req, httplib::Response& res) {
-    HandleSetting(req, res, "Ratio", 0, 2, &SimRovio::compression_);
-  });
-  s.Get("/ChangeBrightness.cgi", [this](const httplib::Request& req, httplib::Response& res) {
-    HandleSetting(req, res, "Brightness", 0, 6, &SimRovio::brightness_);
-  });
-  s.Get("/ChangeFramerate.cgi", [this](const httplib::Request& req, httplib::Response& res) {
-    HandleSetting(req, res, "Framerate", 2, 32, &SimRovio::frame_rate_);
-  });
-  s.Post("/sim/place", [this](const httplib::Request& req, httplib::Response& res) { HandlePlace(req, res); });
-  s.Post("/sim/board", [this](const httplib::Request& req, httplib::Response& res) { HandleBoard(req, res); });
+  routes_.push_back({"GET", "/rev.cgi", {}, nav});
+  routes_.push_back({"POST", "/rev.cgi", {}, nav});
+  routes_.push_back({"GET", R"(/Jpeg/CamImg[^/]*\.jpg)", {},
+                     [this](const httplib::Request&, httplib::Response& res) { HandleSnapshot(res); }});
+  routes_.push_back({"GET", "/ChangeResolution.cgi", {}, [this](const httplib::Request& req, httplib::Response& res) {
+                       HandleSetting(req, res, "ResType", 0, 3, &SimRovio::resolution_);
+                     }});
+  routes_.push_back({"GET", "/ChangeCompressRatio.cgi", {}, [this](const httplib::Request& req, httplib::Response& res) {
+                       HandleSetting(req, res, "Ratio", 0, 2, &SimRovio::compression_);
+                     }});
+  routes_.push_back({"GET", "/ChangeBrightness.cgi", {}, [this](const httplib::Request& req, httplib::Response& res) {
+                       HandleSetting(req, res, "Brightness", 0, 6, &SimRovio::brightness_);
+                     }});
+  routes_.push_back({"GET", "/ChangeFramerate.cgi", {}, [this](const httplib::Request& req, httplib::Response& res) {
+                       HandleSetting(req, res, "Framerate", 2, 32, &SimRovio::frame_rate_);
+                     }});
+  routes_.push_back({"POST", "/sim/place", {},
+                     [this](const httplib::Request& req, httplib::Response& res) { HandlePlace(req, res); }});
+  routes_.push_back({"POST", "/sim/board", {},
+                     [this](const httplib::Request& req, httplib::Response& res) { HandleBoard(req, res); }});
+  for (Route& r : routes_) {
+    r.regex = std::regex(r.pattern);
+    if (r.method == "GET") s.Get(r.pattern, r.handler);
+    else s.Post(r.pattern, r.handler);
+  }
+}
+
+SimRovio::Reply SimRovio::Respond(const std::string& method, const std::string& target, const std::string& body,
+                                  const std::string& authorization) {
+  // As httplib's server reads a request line (its limits, the server's payload limit of 64 KiB): the
+  // path URL-decoded, the query parsed.
+  if (target.size() >= CPPHTTPLIB_REQUEST_URI_MAX_LENGTH) return {414, "", ""};
+  if (body.size() > 64 * 1024) return {413, "", ""};
+  httplib::Request req;
+  req.method = method;
+  req.target = target;
+  const size_t query = target.find('?');
+  req.path = httplib::detail::decode_url(target.substr(0, query), false);
+  if (query != std::string::npos) httplib::detail::parse_query_text(target.substr(query + 1), req.params);
+  req.body = body;
+  if (!authorization.empty()) req.headers.emplace("Authorization", authorization);
+  httplib::Response res;
+  if (!Refused(req, res)) {
+    const auto it = std::find_if(routes_.begin(), routes_.end(), [&](const Route& r) {
+      return r.method == (method == "HEAD" ? "GET" : method) && std::regex_match(req.path, r.regex);
+    });
+    if (it == routes_.end()) {
+      res.status = 404;
+    } else {
+      it->handler(req, res);
+    }
+  }
+  return {res.status == -1 ? 200 : res.status, res.get_header_value("Content-Type"), res.body};
 }
 
 SimRovio::~SimRovio() { Stop(); }
@@ -199,6 +366,7 @@ int SimRovio::Start(int port) {
     bound = -1;
   }
   if (bound <= 0) throw InputError("", "--port", "cannot listen on 127.0.0.1:" + std::to_string(port));
+  static_cast<BoundedServer&>(*server_).WidenBacklog();
   thread_ = std::thread([this] { server_->listen_after_bind(); });
   // httplib's stop() is lost on a server that has not begun to listen: wait (bounded) until it has.
   for (int i = 0; i < 5000 && !server_->is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -233,6 +401,15 @@ int SimRovio::snapshots() const {
 bool SimRovio::Authorized(const httplib::Request& req) const {
   if (expected_authorization_.empty()) return true;
   return req.get_header_value("Authorization") == expected_authorization_;
+}
+
+bool SimRovio::Refused(const httplib::Request& req, httplib::Response& res) const {
+  if (options_.latency_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(options_.latency_ms));
+  if (Authorized(req)) return false;
+  res.status = 401;
+  res.set_header("WWW-Authenticate", "Basic realm=\"Rovio\"");
+  res.set_content("401 Unauthorized\n", "text/plain");
+  return true;
 }
 
 void SimRovio::HandleNav(const httplib::Request& req, httplib::Response& res) {

@@ -14,6 +14,7 @@
 #include <random>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "core/robot_params.h"
 #include "datasets/renderer.h"
@@ -62,6 +63,17 @@ class SimRovio {
   int Start(int port);
   void Stop();
 
+  // One request without a socket, answered as the server answers it (the
+  // authorization check, then the route; 404 for other paths): for tests and
+  // tests/fuzz. `target` is the path with an optional "?query", `body` a form body.
+  struct Reply {
+    int status = 200;
+    std::string content_type;
+    std::string body;
+  };
+  Reply Respond(const std::string& method, const std::string& target, const std::string& body = "",
+                const std::string& authorization = "");
+
   const RobotParams& robot() const { return robot_; }
   const Scene& world() const { return world_; }
   // The true state now (for tests).
@@ -71,8 +83,10 @@ class SimRovio {
 
  private:
   struct Snapshot;
+  struct Route;  // what the server routes (and Respond too)
   double Now() const;
   bool Authorized(const httplib::Request& req) const;
+  bool Refused(const httplib::Request& req, httplib::Response& res) const;  // the pre-routing check
   void HandleNav(const httplib::Request& req, httplib::Response& res);
   void HandleSnapshot(httplib::Response& res);
   void HandleSetting(const httplib::Request& req, httplib::Response& res, const std::string& key, int min, int max,
@@ -87,6 +101,7 @@ class SimRovio {
   RobotParams robot_;
   Scene world_;
   std::unique_ptr<httplib::Server> server_;
+  std::vector<Route> routes_;
   std::thread thread_;
   std::string expected_authorization_;
   const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();

@@ -88,3 +88,19 @@ add_dependencies(sim_server_cli_test rovio)  # runs `rovio sim-server`
 rovio_add_test(dataset_import_test dataset_import_test.cc rovio::dataset_import)
 rovio_add_test(dataset_cli_test dataset_cli_test.cc rovio::core)
 add_dependencies(dataset_cli_test rovio)  # runs `rovio dataset ...` and `rovio train-colors`
+rovio_add_test(fuzz_regression_test fuzz_regression_test.cc rovio_fuzz_targets)  # tests/fuzz/regressions and seeds through the fuzz targets (docs/fuzzing.md)
+# Crash-safe writes and one writer per output (core/atomic_file, core/output_lock; docs/outputs.md).
+rovio_add_test(crash_safe_writes_test crash_safe_writes_test.cc rovio::robot rovio::reports rovio::datasets)
+rovio_add_test(output_lock_test output_lock_test.cc rovio::core)
+add_dependencies(output_lock_test rovio rovio-mapper)  # runs `rovio synth`, `rovio calibrate`, `rovio-mapper`
+# Bounded resources (core/input_limits.h; docs/limits.md): oversized images, manifests, CSV and JSON generated at test time.
+rovio_add_test(input_limits_test input_limits_test.cc rovio::dataset_import rovio::calib)
+add_dependencies(input_limits_test rovio rovio-mapper)  # runs `rovio fit-curve`, `rovio dataset import-calibration`, `rovio-mapper`
+
+# Tests that catch bugs at the edges (issue 14, docs/testing.md; scripts/mutants.sh checks they do):
+# rovio-mapper's outputs read back, committed parameter-file examples, CLI options checked against truth.
+rovio_add_test(mapper_outputs_test mapper_outputs_test.cc rovio::datasets)
+add_dependencies(mapper_outputs_test rovio-mapper)  # runs `rovio-mapper` and `rovio-mapper plan`
+rovio_add_test(params_examples_test params_examples_test.cc rovio::calib)
+rovio_add_test(cli_options_test cli_options_test.cc rovio::classify rovio::datasets)
+add_dependencies(cli_options_test rovio)  # runs `rovio calibrate`, `synth`, `train-colors`, `classify`

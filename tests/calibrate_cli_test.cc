@@ -15,18 +15,12 @@
 #include "core/ranging.h"
 #include "core/robot_params.h"
 #include "tests/command_line_util.h"
+#include "tests/floor_rows_util.h"
 
 namespace rovio {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The row of the floor point d straight ahead of a head (core's camera model).
-double RowAhead(const RobotParams& robot, Head head, double d) {
-  const HeadPose& pose = robot.head(head);
-  const Eigen::Vector3d camera = CameraToRobot(pose).inverse() * Eigen::Vector3d(pose.forward_m + d, pose.lateral_m, 0);
-  return CameraModel(robot.camera, robot.width, robot.height).Project(camera).y();
-}
 
 class CalibrateCli : public CommandLineTest {
  protected:

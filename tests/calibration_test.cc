@@ -561,6 +561,23 @@ TEST_P(CalibrationPipelineTest, RecoversRobotBAndRangesTheTestSplitBetterThanThe
     EXPECT_LT(std::abs(fit.height_m - truth.head(head).height_m), std::max(3 * fit.height_stderr_m, 0.001));
   }
 
+  // Graded apart from the pipeline's own scores: the true floor pixel of a
+  // point straight ahead (the truth robot's camera model, lens included),
+  // ranged with the fitted parameters' flat floor, must come back within the
+  // first paper's targets: 1 in (0.0254 m) under 2 ft, 2 in (0.0508 m) at 3-4 ft.
+  for (Head head : {Head::kDown, Head::kUp}) {
+    const HeadPose& pose = truth.head(head);
+    const FlatFloorRanging fitted_floor(r.params, head);
+    for (double d : {0.35, 0.45, 0.55, 0.9, 1.0, 1.2}) {
+      const Eigen::Vector3d camera =
+          CameraToRobot(pose).inverse() * Eigen::Vector3d(pose.forward_m + d, pose.lateral_m, 0.0);
+      const Eigen::Vector2d pixel = CameraModel(truth.camera, truth.width, truth.height).Project(camera);
+      if (!(pixel.y() < truth.height - 1)) continue;  // below the image
+      EXPECT_NEAR(fitted_floor.RangeM(pixel.x(), pixel.y()), d, d < 0.61 ? 0.0254 : 0.0508)
+          << HeadName(head) << " at " << d << " m";
+    }
+  }
+
   // The test split, ranged the runtime's way, against the papers' figures, in
   // every band the calibration distances cover (0.40, 0.90 and 1.80 m boards).
   ASSERT_EQ(r.paper_bands.size(), 3u);

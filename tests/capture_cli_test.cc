@@ -71,7 +71,10 @@ class CaptureCli : public CommandLineTest {
     sim_.reset();
     CommandLineTest::TearDown();
   }
-  std::string Rovio() const { return "--rovio 127.0.0.1:" + std::to_string(port_); }
+  // A generous timeout: the truth log is paired with the frames one snapshot per
+  // frame, and a snapshot retried because a loaded machine (or a sanitizer build)
+  // rendered it slowly would add a line.
+  std::string Rovio() const { return "--rovio 127.0.0.1:" + std::to_string(port_) + " --timeout 30"; }
   fs::path TruthLog() const { return dir_ / "truth.jsonl"; }
   std::string Out() const { return ShellQuote((dir_ / "set").string()); }
 

@@ -113,6 +113,45 @@ TEST(FreeSpaceDecompositionTest, BoxInARoomIsFourTrapezoidsByHand) {
   EXPECT_TRUE(d.borders[0].midpoint().isApprox(Eigen::Vector2d(d.borders[0].x_m, 0.5 * (d.borders[0].y0_m + d.borders[0].y1_m))));
 }
 
+// Dijkstra must keep the cheapest way to each waypoint, not the first found.
+// The box in a room of BoxInARoomIsFourTrapezoidsByHand (r = 0, its four cells
+// and borders worked out there): the waypoints are the borders' midpoints, low
+// ones at y = 1.21875 / 2 = 0.609375, high ones at y = (2.53125 + 3.75) / 2 =
+// 3.140625, on x = 1.84375 (left, L) and x = 3.15625 (right, R). Start
+// (0.9375, 3.1875) high in the left cell, goal (3.3125, 0.5625) low in the
+// right cell. Without smoothing the path is the midpoints' polyline:
+//  - under the box: |start - L low| + 1.3125 + |R low - goal| =
+//    hypot(0.90625, 2.578125) + 1.3125 + hypot(0.15625, 0.046875) = 4.2084 m;
+//  - over it: |start - L high| + 1.3125 + |R high - goal| =
+//    hypot(0.90625, 0.046875) + 1.3125 + hypot(0.15625, 2.578125) = 4.8028 m.
+// The search order meets the goal over the box first: L high (0.907 m) and then
+// R high (2.220 m) are settled before L low (2.733 m), and R high reaches the
+// goal (4.803 m) and R low (4.751 m) before the way under the box gets there
+// (R low at 4.045 m, the goal at 4.208 m). With smoothing the path stays under
+// the box (it crosses x = 2.5 below y = 1.21875).
+TEST(CellPlannerTest, DijkstraKeepsTheCheaperOfTwoWaysToTheGoal) {
+  MapDrawing map(40, 30);
+  map.Fill(15, 10, 24, 19, kOccupied);
+  CellPlannerOptions options = Options(0.0);
+  options.planner.unknown_is_free = true;
+  const Eigen::Vector2d start = Centre(7, 25), goal = Centre(26, 4);
+  const double under = std::hypot(0.90625, 2.578125) + 1.3125 + std::hypot(0.15625, 0.046875);
+  const double over = std::hypot(0.90625, 0.046875) + 1.3125 + std::hypot(0.15625, 2.578125);
+  ASSERT_LT(under, over);
+  options.planner.shortcut = false;
+  const PathPlan midpoints = PlanPathByCells(map.Grid(), start, goal, options);
+  ASSERT_TRUE(midpoints.ok()) << midpoints.message;
+  ASSERT_EQ(midpoints.waypoints.size(), 4u);
+  EXPECT_TRUE(midpoints.waypoints[1].isApprox(Eigen::Vector2d(1.84375, 0.609375)));
+  EXPECT_TRUE(midpoints.waypoints[2].isApprox(Eigen::Vector2d(3.15625, 0.609375)));
+  EXPECT_NEAR(midpoints.length_m, under, 1e-9);
+  options.planner.shortcut = true;
+  const PathPlan smoothed = PlanPathByCells(map.Grid(), start, goal, options);
+  ASSERT_TRUE(smoothed.ok()) << smoothed.message;
+  EXPECT_LT(CrossingY(smoothed, 2.5), 1.21875);
+  EXPECT_LE(smoothed.length_m, under + 1e-9);
+}
+
 // A straight corridor (walls on rows 0 and 8): one cell, start and goal in it,
 // the straight line between them.
 TEST(CellPlannerTest, CorridorIsTheStraightLine) {

@@ -66,7 +66,8 @@ TEST_F(ExploreCli, ThreeStationsInTheLabMapTheObstaclesAndMakeUpEveryLostTurn) {
   const CommandResult r = Run("explore --rovio 127.0.0.1:" + std::to_string(port) + " --params " +
                               ShellQuote((source / "datasets/robots/rovio-a.params.json").string()) + " --out " +
                               ShellQuote(out.string()) + " --stations 3 --max-travel 1.2 --head-wait 0.55" +
-                              " --turn-wait 0.3 --quiet");  // ... and the waits with it
+                              " --turn-wait 0.3 --timeout 30 --quiet");  // ... and the waits with it; a slow
+                              // snapshot on a loaded machine must not be retried (one truth line per frame)
   ASSERT_EQ(r.code, 0) << r.err;
   sim.Stop();
 

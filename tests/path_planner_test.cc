@@ -140,6 +140,34 @@ TEST(PathPlannerTest, InflationClosesAGapNarrowerThanTheRobot) {
   EXPECT_EQ(InflatedObstacles(grid, 0.15, false)(15, 21), 0);
 }
 
+// A* must return the cheapest 8-connected cell path, not merely one the
+// heuristic pulls it towards. A 12 x 12 room with a wall on col 3, rows 3..8
+// (x in [0.375, 0.5), y in [0.375, 1.125)), a point robot (r = 0), start in
+// cell (2, 8) just left of the wall's foot, goal in cell (10, 2), no shortcut:
+// the length is the cell path's, straight steps 1 cell and diagonal ones
+// sqrt(2) (no diagonal squeezes past a blocked cell's corner). By hand:
+//  - round the foot: through col 3 at row >= 9, best at (3, 9): from (2, 8) two
+//    straight steps via (2, 9) (the diagonal cuts the corner of (3, 8)), one
+//    straight step on to (4, 9) (the diagonal to (4, 8) cuts the same corner),
+//    then the octile distance from (4, 9) to (10, 2), six diagonals and one
+//    straight step: 4 + 6 sqrt(2) = 12.485 cells, the optimum;
+//  - over the head: a diagonal into col 3 needs row <= 2 on both sides of it,
+//    so at best straight up to (2, 2) (6) and along row 2 (8): 14 cells.
+// A Manhattan heuristic (dx + dy: it overestimates a diagonal step by
+// 2 - sqrt(2)) ranks the head's straight climb first and returns the 14 cells;
+// the octile heuristic is exact on open floor and never overestimates.
+TEST(PathPlannerTest, ShortestRouteRoundAWallIsNotTheHeuristicsFavourite) {
+  MapDrawing map(12, 12);
+  map.Fill(3, 3, 3, 8, kOccupied);
+  const PathPlan plan = PlanPath(map.Grid(), Centre(2, 8), Centre(10, 2), Options(false, 0.0));
+  ASSERT_TRUE(plan.ok()) << plan.message;
+  EXPECT_NEAR(plan.length_m, (4.0 + 6.0 * kSqrt2) * kCell, 1e-9);
+  // Round the foot: a turning point in row 9 (y >= 1.125), past the wall's end.
+  double max_y = 0.0;
+  for (const Eigen::Vector2d& p : plan.waypoints) max_y = std::max(max_y, p.y());
+  EXPECT_GE(max_y, 9 * kCell);
+}
+
 TEST(PathPlannerTest, FailuresSayWhy) {
   MapDrawing map(30, 30);
   // A closed box of walls around cells 20..24 x 20..24.

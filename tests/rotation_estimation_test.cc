@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "core/lost_turn.h"
@@ -220,18 +221,72 @@ void ExpectLinearRuleOnPureImageShift(const RobotParams& robot) {
   }
 }
 
+// The range of what the linear rule can read for a turn by turn_deg (> 0) of
+// the centred camera, worked out from the camera's geometry and not from the
+// estimator: each match reads its column shift times hfov / width, and the
+// estimate is a median of the matches' readings, so it lies within the range of
+// one feature's reading over every place a feature can be seen in both frames.
+// The column shift of a feature is not the same everywhere: the pinhole stretches
+// the image's edges (a bearing's column goes as tan), the head's pitch makes
+// rows above and below the horizon move by different amounts (a turn about the
+// vertical moves a ray of elevation e along a circle of radius cos e), and the
+// lens's distortion (OpenCV's radial-tangential model) shrinks the shifts
+// towards the corners. The rays are written out here: azimuth a (left > 0) and
+// elevation e (up > 0) to the level camera (x right, y down, z ahead), pitched
+// down by the head's pitch, projected and distorted; a turn by t to the left
+// moves every ray's azimuth by -t. Sampled every 0.1 deg over +-30 deg.
+std::pair<double, double> LinearRuleReadingRangeDeg(const RobotParams& robot, Head head, double turn_deg) {
+  const CameraIntrinsics& c = robot.camera;
+  const double pitch = robot.head(head).pitch_deg * kDegree;
+  const auto project = [&](double a, double e, cv::Point2d& pixel) {
+    const double x = -std::cos(e) * std::sin(a), y = -std::sin(e), z = std::cos(e) * std::cos(a);
+    const double yc = y * std::cos(pitch) - z * std::sin(pitch), zc = y * std::sin(pitch) + z * std::cos(pitch);
+    if (zc <= 0.0) return false;
+    const double xn = x / zc, yn = yc / zc, r2 = xn * xn + yn * yn;
+    const auto& [k1, k2, p1, p2, k3] = c.distortion;
+    const double radial = 1.0 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+    const double xd = xn * radial + 2.0 * p1 * xn * yn + p2 * (r2 + 2.0 * xn * xn);
+    const double yd = yn * radial + p1 * (r2 + 2.0 * yn * yn) + 2.0 * p2 * xn * yn;
+    pixel = {c.fx * xd + c.cx, c.fy * yd + c.cy};
+    return pixel.x >= 0.0 && pixel.y >= 0.0 && pixel.x < robot.width && pixel.y < robot.height;
+  };
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (int i = -300; i <= 300; ++i) {
+    for (int j = -300; j <= 300; ++j) {
+      const double a = i * 0.1 * kDegree, e = j * 0.1 * kDegree;
+      cv::Point2d before, after;
+      if (!project(a, e, before) || !project(a - turn_deg * kDegree, e, after)) continue;
+      const double reading = (after.x - before.x) * robot.hfov_deg / robot.width;
+      lo = std::min(lo, reading);
+      hi = std::max(hi, reading);
+    }
+  }
+  return {lo, hi};
+}
+
 // On real turns the linear rule ignores the lens and perspective: the feature
-// methods stay within 0.8 deg (measured worst 0.74 over 11 headings, both robots and heads).
-void ExpectLinearRuleWithinMeasuredBound(const RobotParams& real_robot) {
+// methods' estimates lie within the range the rule can read for that turn
+// (LinearRuleReadingRangeDeg; for rovio-a's down head about 2.6 deg under to
+// 0.3 deg over a 20 deg turn, 1.3 under to 0.5 over a 10 deg one: the rule reads
+// low near the image's centre and high at its edges), widened by 1 px of column
+// shift (half a pixel of keypoint localisation in each frame: 1 * hfov / width =
+// 0.08 deg).
+void ExpectLinearRuleWithinGeometricBound(const RobotParams& real_robot) {
   const RobotParams robot = CentredCamera(real_robot);
+  const double slack_deg = 1.0 * robot.hfov_deg / robot.width;
   const cv::Mat& before = LabFrames::Get().Frame(robot, Head::kDown, 0.0, false).image;
-  for (RotationMethod method : {RotationMethod::kSift, RotationMethod::kOrb, RotationMethod::kAkaze}) {
-    const RotationEstimator estimator(robot, Head::kDown, OptionsFor(method, ShiftToAngle::kLinear));
-    for (double turn : kTurnsDeg) {
+  for (double turn : kTurnsDeg) {
+    const auto [lo, hi] = LinearRuleReadingRangeDeg(robot, Head::kDown, std::abs(turn));
+    ASSERT_LT(lo, std::abs(turn));
+    ASSERT_GT(hi, std::abs(turn));
+    for (RotationMethod method : {RotationMethod::kSift, RotationMethod::kOrb, RotationMethod::kAkaze}) {
+      const RotationEstimator estimator(robot, Head::kDown, OptionsFor(method, ShiftToAngle::kLinear));
       const cv::Mat& after = LabFrames::Get().Frame(robot, Head::kDown, turn, false).image;
       const RotationEstimate e = estimator.Estimate(before, after);
       EXPECT_TRUE(e.ok) << Describe(robot, method, 0.0, turn, e);
-      EXPECT_NEAR(e.yaw_rad / kDegree, turn, 0.8) << Describe(robot, method, 0.0, turn, e);
+      const double magnitude_deg = e.yaw_rad / kDegree * (turn > 0.0 ? 1.0 : -1.0);
+      EXPECT_GE(magnitude_deg, lo - slack_deg) << "range " << lo << ".." << hi << ": " << Describe(robot, method, 0.0, turn, e);
+      EXPECT_LE(magnitude_deg, hi + slack_deg) << "range " << lo << ".." << hi << ": " << Describe(robot, method, 0.0, turn, e);
     }
   }
 }
@@ -261,7 +316,7 @@ TEST(RotationLabTest, CleanRenders) {
   {
     SCOPED_TRACE("linear rule");
     ExpectLinearRuleOnPureImageShift(rovio_a);
-    ExpectLinearRuleWithinMeasuredBound(rovio_a);
+    ExpectLinearRuleWithinGeometricBound(rovio_a);
   }
 }
 

@@ -332,6 +332,9 @@ TEST(MapperBinaryTest, BadInputIsOneLineExitTwoAndNoOutput) {
   const ScopedTestFolder scratch("rovio_mapper_bad");
   const std::string out = (scratch.path() / "out").string();
   EXPECT_EQ(RunCommand(binary, "--help", scratch.path()).code, 0);
+  // Missing files: each fails on "cannot open" before any option check. The
+  // option checks themselves (--rotation magic, --from '0;0') are tested with
+  // real files in tests/mapper_outputs_test.cc.
   const std::vector<std::string> bad = {
       "--params /nonexistent/p.json --scan /nonexistent --out " + out,
       "--scan /nonexistent --out " + out,
