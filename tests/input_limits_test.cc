@@ -215,6 +215,21 @@ TEST_F(InputLimitsCli, BinariesRefuseOversizedInputs) {
   }
   CommandResult r = RunBadInput("fit-curve " + ShellQuote((dir_ / "xy.csv").string()) + " --model exp1");
   EXPECT_NE(r.err.find(std::to_string(kMaxTableBytes)), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find((dir_ / "xy.csv").string()), std::string::npos) << r.err;  // checked by size, before reading
+
+  // The readers of a user's photographs outside a dataset: intrinsics and classify.
+  WriteText(dir_ / "big.png", PngHeader(30000, 30000));
+  const std::string big = ShellQuote((dir_ / "big.png").string());
+  for (const std::string& command :
+       {"intrinsics --board 9x6 --square 0.025 --out " + ShellQuote((dir_ / "cam.json").string()) + " " + big,
+        "classify --params " + ShellQuote((SourceDir() / "tests/data/params-example/example.params.json").string()) +
+            " --out " + ShellQuote((dir_ / "classified").string()) + " " + big}) {
+    r = RunBadInput(command);
+    EXPECT_NE(r.err.find("big.png"), std::string::npos) << command << ": " << r.err;
+    EXPECT_NE(r.err.find("30000x30000"), std::string::npos) << command << ": " << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "cam.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "classified"));
 
   // rovio-mapper with a parameter file nested 100,000 deep.
   WriteText(dir_ / "deep.json", std::string(100'000, '[') + std::string(100'000, ']'));
