@@ -69,15 +69,7 @@ class CalibrateOptions : public CommandLineTest {
     return robot;
   }
   std::string Points(const RobotParams& robot) {
-    std::string csv = "distance_m,head,row,row_up\n";
-    const double up_ahead = robot.up.forward_m - robot.down.forward_m;
-    for (double d : {0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.3, 1.6, 2.0, 2.5, 3.0}) {
-      const double up = RowAhead(robot, Head::kUp, d - up_ahead);
-      csv += std::to_string(d) + ",down," + std::to_string(RowAhead(robot, Head::kDown, d)) + "," +
-             (up < 479.0 ? std::to_string(up) : std::string()) + "\n";
-      if (up < 479.0) csv += std::to_string(d - up_ahead) + ",up," + std::to_string(up) + ",\n";
-    }
-    WriteText(dir_ / "points.csv", csv);
+    WriteText(dir_ / "points.csv", HandPointsCsv(robot));
     return ShellQuote((dir_ / "points.csv").string());
   }
   std::string Calibrate(const std::string& points, const std::string& extra) {
